@@ -1,0 +1,70 @@
+#pragma once
+// A model deck (docs/input-format.md) read into objects. Only inputs/ knows file positions;
+// every error raised while reading is an InputError starting with file:line:col.
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "models/aeroelastic_plant.h"
+
+namespace adam {
+
+struct FitSpec {
+  std::string name;                 // unique; defaults to the kind
+  std::string kind;                 // "roger" or "pade"
+  int mach_index = 0;               // which aerodynamic table
+  std::vector<double> lags;         // roger: beta_j > 0
+  int numerator_order = 4;          // pade: n
+  int denominator_order = 2;        // pade: d
+  int iterations = 10;              // pade: Sanathanan-Koerner iterations
+  // pade: optional k sub-ranges [k_lo, k_hi], each fitted on its own (empty = whole table)
+  std::vector<std::pair<double, double>> k_ranges;
+};
+
+struct FlutterSpec {
+  double density = 0.0;                 // [mass/length^3]
+  std::vector<double> velocities;       // [length/time], increasing
+  bool pk = true;                       // run the table-based p-k check beside the root locus
+  double speed_tolerance = 1e-9;        // relative
+};
+
+struct InitialCondition {
+  std::string coordinate;   // a structural coordinate name
+  double displacement = 0;  // [coordinate unit]
+  double velocity = 0;      // [coordinate unit / time]
+};
+
+struct SimulationSpec {
+  std::string name;                       // HDF5 group name
+  std::string fit;                        // which fit's state space
+  // Exactly one of: an absolute speed, or a fraction of the fit's lowest flutter speed.
+  std::optional<double> velocity;         // [length/time]
+  std::optional<double> flutter_fraction; // V / V_flutter
+  double density = 0.0;                   // [mass/length^3]; defaults to the flutter density
+  double duration = 1.0;                  // [time]
+  double output_step = 1e-3;              // [time]
+  double rtol = 1e-8, atol = 1e-10;
+  std::string linear_solver = "auto";     // "auto", "dense", "klu", "modal"
+  std::vector<InitialCondition> initial_conditions;
+};
+
+struct OutputSpec {
+  std::string hdf5;   // path relative to the working directory; empty = <deck stem>.h5
+  std::string json;   // optional crossing table as JSON
+};
+
+struct Deck {
+  std::string path;   // as given
+  std::string text;   // the whole deck, for provenance
+  AeroelasticPlant plant;
+  std::vector<FitSpec> fits;
+  std::optional<FlutterSpec> flutter;
+  std::vector<SimulationSpec> simulations;
+  OutputSpec outputs;
+};
+
+// Reads and validates a deck; throws InputError.
+Deck ReadDeck(const std::string& path);
+
+}  // namespace adam

@@ -1,0 +1,80 @@
+#pragma once
+// The aeroelastic plant of the ADAM paper's Eq. 1-2, in the deck's own consistent units:
+//
+//   M_ss q'' + C_ss q' + K_ss q + M_sc d'' + C_sc d' + K_sc d
+//       = q_dyn * A_ref * [ Q_ss(ik) q + Q_sc(ik) d ],      q_dyn = rho V^2 / 2,
+//
+// q the structural generalized coordinates (rigid-body and elastic modes, or physical section
+// coordinates), d the prescribed control-surface coordinates, k = b omega / V the reduced
+// frequency on the reference semichord b, p = ik = s b / V the nondimensional Laplace variable.
+// A control surface with its own hinge spring is simply one more structural coordinate.
+#include <complex>
+#include <string>
+#include <vector>
+
+#include <Eigen/Dense>
+
+namespace adam {
+
+// The deck's consistent unit system, stated once per model. Derived units (velocity, density,
+// dynamic pressure) follow from the base ones and are written next to every quantity.
+struct UnitSystem {
+  std::string name = "SI";
+  std::string length = "m", mass = "kg", time = "s", force = "N";
+
+  std::string velocity() const { return length + "/" + time; }
+  std::string density() const { return mass + "/" + length + "^3"; }
+  std::string pressure() const { return force + "/" + length + "^2"; }
+  std::string area() const { return length + "^2"; }
+  std::string rate() const { return "rad/" + time; }
+};
+
+struct ModalStructure {
+  std::vector<std::string> coordinates;       // names of q (n_s)
+  Eigen::MatrixXd mass, damping, stiffness;   // M_ss, C_ss, K_ss (n_s x n_s)
+  // Structural damping g per coordinate (empty = none). The time domain cannot carry the
+  // hysteretic form i g K, so both the state space and p-k use the equivalent viscous damping
+  // at the coordinate's own frequency: C_g = diag(g_i * sqrt(K_ii M_ii)), i.e. zeta_i = g_i / 2.
+  Eigen::VectorXd structural_damping;
+  std::vector<std::string> control_surfaces;      // names of d (n_c)
+  Eigen::MatrixXd mass_sc, damping_sc, stiffness_sc;  // M_sc, C_sc, K_sc (n_s x n_c)
+
+  int num_structural() const { return static_cast<int>(coordinates.size()); }
+  int num_controls() const { return static_cast<int>(control_surfaces.size()); }
+  // C_ss plus the equivalent viscous form of the structural damping g.
+  Eigen::MatrixXd TotalDamping() const;
+};
+
+// Normalisation of the generalized aerodynamic forces: F = q_dyn * reference_area * Q(ik) xi.
+// For a typical section per unit span with q = {h/b, alpha, beta}, reference_area = b^2.
+struct AeroReference {
+  double semichord = 1.0;        // b [length]
+  double reference_area = 1.0;   // A_ref [length^2]
+};
+
+// Tabulated generalized aerodynamic forces at one Mach number. Each matrix is
+// n_s x (n_s + n_c): the columns for q first, then those for d.
+struct AeroTable {
+  double mach = 0.0;
+  std::vector<double> reduced_frequencies;          // k, strictly increasing, >= 0
+  std::vector<Eigen::MatrixXcd> matrices;           // Q(ik), one per k
+
+  int num_rows() const { return matrices.empty() ? 0 : static_cast<int>(matrices[0].rows()); }
+  int num_columns() const { return matrices.empty() ? 0 : static_cast<int>(matrices[0].cols()); }
+  int num_frequencies() const { return static_cast<int>(reduced_frequencies.size()); }
+};
+
+struct AeroelasticPlant {
+  std::string name;
+  UnitSystem units;
+  ModalStructure structure;
+  AeroReference reference;
+  std::vector<AeroTable> tables;   // one per Mach number
+};
+
+// Model checks shared by the deck reader (which adds file:line) and the analyses. Each returns
+// an empty string when the property holds, otherwise a sentence naming what was found.
+std::string DescribeNotSymmetric(const Eigen::MatrixXd& m);
+std::string DescribeNotPositiveDefinite(const Eigen::MatrixXd& m);
+
+}  // namespace adam

@@ -1,0 +1,48 @@
+#pragma once
+// Velocity root locus at fixed density and its flutter and divergence crossings, for a state
+// space built from a rational fit, and the table-based p-k check beside it.
+#include <complex>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Dense>
+
+#include "models/aeroelastic_plant.h"
+#include "models/rational_fit.h"
+
+namespace adam {
+
+// One flutter or divergence point.
+struct Crossing {
+  enum class Kind { kFlutter, kDivergence };
+  Kind kind = Kind::kFlutter;
+  std::string method;              // "root-locus" or "p-k"
+  std::string fit;                 // fit name for root-locus ("pade", "roger", or deck name); empty for p-k
+  std::string fit_kind;            // "pade" or "roger"; empty for p-k
+  double speed = 0.0;              // [length/time]
+  double frequency_rad_s = 0.0;    // [rad/time], >= 0; 0 for divergence
+  double reduced_frequency = 0.0;  // k = b omega / V
+  std::string mode;                // name of the branch (the mode it started from)
+  bool destabilizing = true;       // the root enters the right half plane with increasing speed
+  std::complex<double> eigenvalue; // s at the crossing [1/time]
+};
+
+// Eigenvalues s [1/time] of every tracked branch at every velocity; branches are matched by
+// continuity and eigenvector similarity, not by sorting.
+struct VelocityRootLocus {
+  std::string fit;                          // which fit built the state space
+  double density = 0.0;                     // [mass/length^3]
+  std::vector<double> velocities;           // [length/time]
+  std::vector<std::string> branch_names;    // named by the structural mode a branch starts from
+  Eigen::MatrixXcd eigenvalues;             // branches x velocities
+  std::vector<Crossing> crossings;
+};
+
+struct FlutterOptions {
+  double density = 0.0;
+  std::vector<double> velocities;       // increasing, > 0
+  double speed_tolerance = 1e-9;        // relative tolerance on refined crossing speeds
+};
+
+}  // namespace adam

@@ -1,0 +1,10 @@
+file(GLOB ADAM_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cc)
+add_executable(adam ${ADAM_CLI_SOURCES})
+target_link_libraries(adam PRIVATE adam_inputs adam_outputs)
+
+file(GLOB ADAM_BENCHMARKS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/*.cc)
+foreach(bench_source ${ADAM_BENCHMARKS})
+  get_filename_component(bench_name ${bench_source} NAME_WE)
+  add_executable(${bench_name} ${bench_source})
+  target_link_libraries(${bench_name} PRIVATE adam_models)
+endforeach()
