@@ -1,0 +1,48 @@
+#pragma once
+// Typical-section models with Theodorsen's unsteady aerodynamics (NACA Report 496), in the
+// sign convention of Bisplinghoff-Ashley-Halfman and Hodges & Pierce: positions from mid-chord
+// in semichords, positive aft (elastic axis a, flap hinge c); plunge h positive down, pitch
+// alpha nose up, flap beta trailing edge down; coordinates q = {h/b, alpha[, beta]}.
+// Per unit span M q'' + K q = q_dyn b^2 Qhat(ik) q, so reference_area = b^2 [length^2].
+#include <complex>
+#include <vector>
+
+#include "models/aeroelastic_plant.h"
+
+namespace adam {
+
+enum class CirculationModel {
+  kExact,  // C(k) = H1(2)(k) / (H1(2)(k) + i H0(2)(k)) from Bessel functions, C(0) = 1
+  kJones,  // R.T. Jones: C(p) = 1 - 0.165 p/(p + 0.0455) - 0.335 p/(p + 0.3)
+};
+
+// Theodorsen's function at reduced frequency k >= 0.
+std::complex<double> TheodorsenFunction(double k, CirculationModel model);
+
+// Theodorsen's T-functions for hinge c and elastic axis a (semichords from mid-chord).
+struct TFunctions {
+  double T1, T3, T4, T5, T7, T8, T9, T10, T11, T12, T13;
+};
+TFunctions ComputeTFunctions(double a, double c);
+
+struct TypicalSectionParameters {
+  bool with_flap = false;     // 2-DOF pitch-plunge, or 3-DOF with a trailing-edge flap
+  double semichord = 1.0;     // b [length]
+  double mass_ratio = 20.0;   // mu = m / (pi rho_ref b^2)
+  double reference_density = 1.225;  // rho_ref that defines mu [mass/length^3]
+  double a = -0.2;            // elastic axis
+  double c = 0.6;             // flap hinge (3-DOF)
+  double x_alpha = 0.1;       // CG aft of EA [semichords]
+  double r_alpha_squared = 0.24;
+  double x_beta = 0.0;        // flap CG aft of hinge [semichords]
+  double r_beta_squared = 0.0;
+  double omega_h = 40.0, omega_alpha = 100.0, omega_beta = 300.0;  // uncoupled [rad/time]
+  CirculationModel circulation = CirculationModel::kExact;
+};
+
+// Structural matrices (M, K, no damping) and a table of Qhat(ik) at the given k, built from the
+// closed forms; names the coordinates "h/b", "alpha" and "beta".
+AeroelasticPlant MakeTypicalSection(const TypicalSectionParameters& parameters,
+                                    const std::vector<double>& reduced_frequencies);
+
+}  // namespace adam
