@@ -1,1 +1,802 @@
-#include "engine/errors.h"
+#include "outputs/result_file.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <complex>
+#include <cstdio>
+#include <cstring>
+#include <ctime>
+#include <stdexcept>
+#include <utility>
+
+#include <hdf5.h>
+
+#include "outputs/output_units.h"
+
+namespace adam {
+namespace {
+
+// Rows per chunk: large enough that compression and appends are efficient, small enough that
+// the one buffered block (and HDF5's chunk cache) stays around a megabyte for wide models.
+constexpr int kMaxChunkRows = 1024;
+constexpr std::size_t kTargetChunkBytes = std::size_t{1} << 20;
+constexpr unsigned kDeflateLevel = 4;
+// A reader following a long run sees data at most this many chunks old.
+constexpr int kFlushEveryChunks = 8;
+constexpr char kNondimensional[] = "1";
+
+using RowMajorMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+// ---- HDF5 error handling -------------------------------------------------------------------
+
+// HDF5 prints its whole error stack to stderr by default; adam reports one message instead.
+class QuietHdf5 {
+ public:
+  QuietHdf5() {
+    H5Eget_auto2(H5E_DEFAULT, &function_, &data_);
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  }
+  ~QuietHdf5() { H5Eset_auto2(H5E_DEFAULT, function_, data_); }
+  QuietHdf5(const QuietHdf5&) = delete;
+  QuietHdf5& operator=(const QuietHdf5&) = delete;
+
+ private:
+  H5E_auto2_t function_ = nullptr;
+  void* data_ = nullptr;
+};
+
+herr_t KeepInnermost(unsigned, const H5E_error2_t* error, void* message) {
+  if (error->desc != nullptr) *static_cast<std::string*>(message) = error->desc;
+  return 0;
+}
+
+// The most specific entry of the current HDF5 error stack (e.g. the errno text of a failed open).
+std::string Hdf5Message() {
+  std::string message;
+  H5Ewalk2(H5E_DEFAULT, H5E_WALK_DOWNWARD, KeepInnermost, &message);
+  return message.empty() ? "unknown HDF5 error" : message;
+}
+
+[[noreturn]] void ThrowHdf5(const std::string& file, const std::string& what) {
+  throw std::runtime_error("result file " + file + ": cannot " + what + ": " + Hdf5Message());
+}
+
+// Owns one HDF5 identifier and closes it with the matching H5?close.
+class Handle {
+ public:
+  Handle() = default;
+  Handle(hid_t id, herr_t (*close)(hid_t)) : id_(id), close_(close) {}
+  Handle(Handle&& other) noexcept : id_(other.id_), close_(other.close_) { other.id_ = -1; }
+  Handle& operator=(Handle&& other) noexcept {
+    std::swap(id_, other.id_);
+    std::swap(close_, other.close_);
+    return *this;
+  }
+  Handle(const Handle&) = delete;
+  Handle& operator=(const Handle&) = delete;
+  ~Handle() { Reset(); }
+
+  hid_t get() const { return id_; }
+  // Closes now; returns false if HDF5 reported a failure.
+  bool Reset() {
+    if (id_ < 0) return true;
+    const herr_t status = close_(id_);
+    id_ = -1;
+    return status >= 0;
+  }
+
+ private:
+  hid_t id_ = -1;
+  herr_t (*close_)(hid_t) = nullptr;
+};
+
+// Every writer below works on one location (file or group) of one named file, so that errors
+// can say which file and which object failed.
+struct Location {
+  hid_t id;
+  const std::string& file;
+  std::string path;  // HDF5 path of the location, for messages
+
+  std::string Child(const std::string& name) const {
+    return (path == "/" ? "/" : path + "/") + name;
+  }
+};
+
+Handle Checked(hid_t id, herr_t (*close)(hid_t), const std::string& file,
+               const std::string& what) {
+  if (id < 0) ThrowHdf5(file, what);
+  return Handle(id, close);
+}
+
+void CheckStatus(herr_t status, const std::string& file, const std::string& what) {
+  if (status < 0) ThrowHdf5(file, what);
+}
+
+Handle Utf8StringType(const std::string& file) {
+  Handle type = Checked(H5Tcopy(H5T_C_S1), H5Tclose, file, "copy the string type");
+  CheckStatus(H5Tset_size(type.get(), H5T_VARIABLE), file, "make a variable-length string");
+  CheckStatus(H5Tset_cset(type.get(), H5T_CSET_UTF8), file, "set UTF-8 strings");
+  return type;
+}
+
+Handle Dataspace(const std::vector<hsize_t>& dims, const std::string& file) {
+  if (dims.empty()) return Checked(H5Screate(H5S_SCALAR), H5Sclose, file, "create a dataspace");
+  return Checked(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), H5Sclose,
+                 file, "create a dataspace");
+}
+
+hsize_t ElementCount(const std::vector<hsize_t>& dims) {
+  hsize_t count = 1;
+  for (hsize_t d : dims) count *= d;
+  return count;
+}
+
+std::vector<const char*> CStrings(const std::vector<std::string>& strings) {
+  std::vector<const char*> pointers;
+  pointers.reserve(strings.size());
+  for (const std::string& s : strings) pointers.push_back(s.c_str());
+  return pointers;
+}
+
+// ---- attributes ----------------------------------------------------------------------------
+
+void WriteAttribute(const Location& at, const std::string& name, hid_t file_type,
+                    hid_t memory_type, const std::vector<hsize_t>& dims, const void* data) {
+  const std::string what = "write attribute " + name + " of " + at.path;
+  Handle space = Dataspace(dims, at.file);
+  Handle attribute = Checked(H5Acreate2(at.id, name.c_str(), file_type, space.get(),
+                                        H5P_DEFAULT, H5P_DEFAULT),
+                             H5Aclose, at.file, what);
+  if (ElementCount(dims) == 0) return;
+  CheckStatus(H5Awrite(attribute.get(), memory_type, data), at.file, what);
+}
+
+void WriteStringAttribute(const Location& at, const std::string& name, const std::string& value) {
+  Handle type = Utf8StringType(at.file);
+  const char* pointer = value.c_str();
+  WriteAttribute(at, name, type.get(), type.get(), {}, &pointer);
+}
+
+void WriteStringsAttribute(const Location& at, const std::string& name,
+                           const std::vector<std::string>& values) {
+  Handle type = Utf8StringType(at.file);
+  const std::vector<const char*> pointers = CStrings(values);
+  WriteAttribute(at, name, type.get(), type.get(), {values.size()}, pointers.data());
+}
+
+void WriteDoubleAttribute(const Location& at, const std::string& name, double value) {
+  WriteAttribute(at, name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {}, &value);
+}
+
+void WriteIntegerAttribute(const Location& at, const std::string& name, long long value) {
+  WriteAttribute(at, name, H5T_STD_I64LE, H5T_NATIVE_LLONG, {}, &value);
+}
+
+// A scalar physical quantity as two attributes: <name> and <name>_unit.
+void WriteQuantityAttribute(const Location& at, const std::string& name, double value,
+                            const std::string& unit) {
+  WriteDoubleAttribute(at, name, value);
+  WriteStringAttribute(at, name + "_unit", unit);
+}
+
+// ---- datasets ------------------------------------------------------------------------------
+
+void WriteDoubles(const Location& at, const std::string& name, const std::vector<hsize_t>& dims,
+                  const double* data, const std::string& unit) {
+  const std::string what = "write dataset " + at.Child(name);
+  Handle space = Dataspace(dims, at.file);
+  Handle dataset = Checked(H5Dcreate2(at.id, name.c_str(), H5T_IEEE_F64LE, space.get(),
+                                      H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+                           H5Dclose, at.file, what);
+  if (ElementCount(dims) > 0) {
+    CheckStatus(H5Dwrite(dataset.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, data),
+                at.file, what);
+  }
+  WriteStringAttribute({dataset.get(), at.file, at.Child(name)}, "unit", unit);
+}
+
+void WriteVector(const Location& at, const std::string& name, const std::vector<double>& values,
+                 const std::string& unit) {
+  WriteDoubles(at, name, {values.size()}, values.data(), unit);
+}
+
+void WriteVector(const Location& at, const std::string& name, const Eigen::VectorXd& values,
+                 const std::string& unit) {
+  WriteDoubles(at, name, {static_cast<hsize_t>(values.size())}, values.data(), unit);
+}
+
+// Row-major, so that h5py and h5dump show rows x cols as in the paper (MATLAB shows the
+// transpose, as for every C-order file).
+void WriteMatrix(const Location& at, const std::string& name, const Eigen::MatrixXd& matrix,
+                 const std::string& unit) {
+  const RowMajorMatrix row_major = matrix;
+  WriteDoubles(at, name,
+               {static_cast<hsize_t>(matrix.rows()), static_cast<hsize_t>(matrix.cols())},
+               row_major.data(), unit);
+}
+
+// n matrices of equal size as an n x rows x cols dataset.
+void WriteMatrixStack(const Location& at, const std::string& name,
+                      const std::vector<Eigen::MatrixXd>& matrices, const std::string& unit) {
+  const Eigen::Index rows = matrices.empty() ? 0 : matrices[0].rows();
+  const Eigen::Index cols = matrices.empty() ? 0 : matrices[0].cols();
+  std::vector<double> data;
+  data.reserve(matrices.size() * rows * cols);
+  for (std::size_t i = 0; i < matrices.size(); ++i) {
+    if (matrices[i].rows() != rows || matrices[i].cols() != cols) {
+      throw std::invalid_argument(
+          "result file: " + at.Child(name) + ": matrix " + std::to_string(i) + " is " +
+          std::to_string(matrices[i].rows()) + "x" + std::to_string(matrices[i].cols()) +
+          " but matrix 0 is " + std::to_string(rows) + "x" + std::to_string(cols));
+    }
+    const RowMajorMatrix row_major = matrices[i];
+    data.insert(data.end(), row_major.data(), row_major.data() + row_major.size());
+  }
+  WriteDoubles(at, name,
+               {matrices.size(), static_cast<hsize_t>(rows), static_cast<hsize_t>(cols)},
+               data.data(), unit);
+}
+
+void WriteComplexStack(const Location& at, const std::string& name,
+                       const std::vector<Eigen::MatrixXcd>& matrices, const std::string& unit) {
+  std::vector<Eigen::MatrixXd> real, imag;
+  for (const Eigen::MatrixXcd& m : matrices) {
+    real.push_back(m.real());
+    imag.push_back(m.imag());
+  }
+  WriteMatrixStack(at, name + "_real", real, unit);
+  WriteMatrixStack(at, name + "_imag", imag, unit);
+}
+
+void WriteStrings(const Location& at, const std::string& name,
+                  const std::vector<std::string>& values) {
+  const std::string what = "write dataset " + at.Child(name);
+  Handle type = Utf8StringType(at.file);
+  Handle space = Dataspace({values.size()}, at.file);
+  Handle dataset = Checked(H5Dcreate2(at.id, name.c_str(), type.get(), space.get(), H5P_DEFAULT,
+                                      H5P_DEFAULT, H5P_DEFAULT),
+                           H5Dclose, at.file, what);
+  if (values.empty()) return;
+  const std::vector<const char*> pointers = CStrings(values);
+  CheckStatus(H5Dwrite(dataset.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, pointers.data()),
+              at.file, what);
+}
+
+void WriteString(const Location& at, const std::string& name, const std::string& value) {
+  const std::string what = "write dataset " + at.Child(name);
+  Handle type = Utf8StringType(at.file);
+  Handle space = Dataspace({}, at.file);
+  Handle dataset = Checked(H5Dcreate2(at.id, name.c_str(), type.get(), space.get(), H5P_DEFAULT,
+                                      H5P_DEFAULT, H5P_DEFAULT),
+                           H5Dclose, at.file, what);
+  const char* pointer = value.c_str();
+  CheckStatus(H5Dwrite(dataset.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, &pointer),
+              at.file, what);
+}
+
+// ---- groups --------------------------------------------------------------------------------
+
+void CheckGroupName(const std::string& name, const std::string& role) {
+  if (name.empty() || name.find('/') != std::string::npos || name == "." || name == "..") {
+    throw std::invalid_argument("result file: " + role + " name '" + name +
+                                "' cannot be an HDF5 group name (empty, '.', '..' or with '/')");
+  }
+}
+
+Handle OpenOrCreateGroup(const Location& at, const std::string& name) {
+  const std::string what = "create group " + at.Child(name);
+  const htri_t exists = H5Lexists(at.id, name.c_str(), H5P_DEFAULT);
+  if (exists < 0) ThrowHdf5(at.file, what);
+  const hid_t id = exists > 0 ? H5Gopen2(at.id, name.c_str(), H5P_DEFAULT)
+                              : H5Gcreate2(at.id, name.c_str(), H5P_DEFAULT, H5P_DEFAULT,
+                                           H5P_DEFAULT);
+  return Checked(id, H5Gclose, at.file, what);
+}
+
+// ---- units ---------------------------------------------------------------------------------
+
+// A column's unit when all agree, otherwise a pointer to the per-column list.
+std::string CommonUnit(const std::vector<std::string>& units) {
+  if (units.empty()) return kNondimensional;
+  const bool all_equal = std::all_of(units.begin(), units.end(),
+                                     [&](const std::string& u) { return u == units[0]; });
+  return all_equal ? units[0] : "mixed: see column_units";
+}
+
+std::string UtcNow() {
+  const std::time_t now = std::time(nullptr);
+  std::tm utc{};
+  gmtime_r(&now, &utc);
+  char text[32];
+  std::strftime(text, sizeof(text), "%Y-%m-%dT%H:%M:%SZ", &utc);
+  return text;
+}
+
+double DampingRatio(std::complex<double> s) {
+  const double magnitude = std::abs(s);
+  return magnitude > 0.0 ? -s.real() / magnitude : 0.0;
+}
+
+// ---- fits ----------------------------------------------------------------------------------
+
+template <typename Fit>
+std::vector<Eigen::MatrixXcd> EvaluateAtTable(const Fit& fit, const AeroTable& table) {
+  std::vector<Eigen::MatrixXcd> values;
+  for (double k : table.reduced_frequencies) values.push_back(fit.Evaluate({0.0, k}));
+  return values;
+}
+
+void WriteFitErrors(const Location& fit_group, const FitErrors& errors) {
+  Handle group = OpenOrCreateGroup(fit_group, "errors");
+  const Location at{group.get(), fit_group.file, fit_group.Child("errors")};
+  WriteMatrix(at, "max_relative_to_element", errors.max_relative_to_element, kNondimensional);
+  WriteMatrix(at, "rms_relative_to_element", errors.rms_relative_to_element, kNondimensional);
+  WriteMatrix(at, "max_relative_to_norm", errors.max_relative_to_norm, kNondimensional);
+  WriteMatrix(at, "rms_relative_to_norm", errors.rms_relative_to_norm, kNondimensional);
+}
+
+void WriteTable(const Location& at, const AeroTable& table) {
+  WriteDoubleAttribute(at, "mach", table.mach);
+  WriteVector(at, "k", table.reduced_frequencies, kNondimensional);
+  WriteComplexStack(at, "q", table.matrices, kNondimensional);
+}
+
+void WriteKRange(const Location& at, double k_min, double k_max) {
+  WriteVector(at, "k_range", std::vector<double>{k_min, k_max}, kNondimensional);
+}
+
+void WriteFitContents(const Location& at, const RogerFit& fit, const AeroTable& table) {
+  WriteComplexStack(at, "fit", EvaluateAtTable(fit, table), kNondimensional);
+  WriteVector(at, "lags", fit.lags, kNondimensional);
+  WriteMatrixStack(at, "coefficients", fit.coefficients, kNondimensional);
+  WriteStringAttribute(at, "coefficients_order",
+                       "A0, A1, A2 (p^0, p^1, p^2), then A3.. for the lags in order");
+  WriteKRange(at, fit.k_min, fit.k_max);
+  WriteFitErrors(at, fit.errors);
+}
+
+void WriteFitContents(const Location& at, const PadeFit& fit, const AeroTable& table) {
+  WriteComplexStack(at, "fit", EvaluateAtTable(fit, table), kNondimensional);
+  WriteIntegerAttribute(at, "numerator_order", fit.numerator_order);
+  WriteIntegerAttribute(at, "denominator_order", fit.denominator_order);
+  WriteVector(at, "denominator", fit.denominator, kNondimensional);
+  WriteMatrixStack(at, "numerator", fit.numerator, kNondimensional);
+  WriteKRange(at, fit.k_min, fit.k_max);
+  WriteFitErrors(at, fit.errors);
+}
+
+void CheckNamesMatch(const std::string& object, const std::string& what, std::size_t names,
+                     Eigen::Index rows, std::size_t velocities, Eigen::Index columns) {
+  if (static_cast<Eigen::Index>(names) != rows ||
+      static_cast<Eigen::Index>(velocities) != columns) {
+    throw std::invalid_argument("result file: " + object + ": " + what + " is " +
+                                std::to_string(rows) + "x" + std::to_string(columns) +
+                                " but there are " + std::to_string(names) + " names and " +
+                                std::to_string(velocities) + " velocities");
+  }
+}
+
+// ---- time-history datasets -----------------------------------------------------------------
+
+// An extendible rows x columns dataset (1-D when columns == 0 is not wanted: see `one_d`).
+Handle CreateExtendible(const Location& at, const std::string& name, hsize_t columns, bool one_d,
+                        hsize_t chunk_rows) {
+  const std::string what = "create dataset " + at.Child(name);
+  const int rank = one_d ? 1 : 2;
+  // The column dimension is unlimited too so that a zero-column dataset can still be chunked.
+  const hsize_t dims[2] = {0, columns};
+  const hsize_t max_dims[2] = {H5S_UNLIMITED, H5S_UNLIMITED};
+  const hsize_t chunk[2] = {chunk_rows, std::max<hsize_t>(columns, 1)};
+  Handle space = Checked(H5Screate_simple(rank, dims, max_dims), H5Sclose, at.file, what);
+  Handle properties = Checked(H5Pcreate(H5P_DATASET_CREATE), H5Pclose, at.file, what);
+  CheckStatus(H5Pset_chunk(properties.get(), rank, chunk), at.file, what);
+  CheckStatus(H5Pset_shuffle(properties.get()), at.file, what);
+  CheckStatus(H5Pset_deflate(properties.get(), kDeflateLevel), at.file, what);
+  return Checked(H5Dcreate2(at.id, name.c_str(), H5T_IEEE_F64LE, space.get(), H5P_DEFAULT,
+                            properties.get(), H5P_DEFAULT),
+                 H5Dclose, at.file, what);
+}
+
+// Appends `rows` rows (row-major `data`) at row `first_row`.
+void AppendRows(hid_t dataset, const std::string& file, const std::string& name, bool one_d,
+                hsize_t first_row, hsize_t rows, hsize_t columns, const double* data) {
+  const std::string what = "append to dataset " + name;
+  const int rank = one_d ? 1 : 2;
+  const hsize_t new_dims[2] = {first_row + rows, columns};
+  CheckStatus(H5Dset_extent(dataset, new_dims), file, what);
+  if (rows == 0 || (!one_d && columns == 0)) return;
+  Handle file_space = Checked(H5Dget_space(dataset), H5Sclose, file, what);
+  const hsize_t start[2] = {first_row, 0};
+  const hsize_t count[2] = {rows, columns};
+  CheckStatus(H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, start, nullptr, count,
+                                  nullptr),
+              file, what);
+  Handle memory_space = Checked(H5Screate_simple(rank, count, nullptr), H5Sclose, file, what);
+  CheckStatus(H5Dwrite(dataset, H5T_NATIVE_DOUBLE, memory_space.get(), file_space.get(),
+                       H5P_DEFAULT, data),
+              file, what);
+}
+
+void CheckColumnLabels(const std::string& simulation, const std::string& what,
+                       const std::vector<std::string>& names,
+                       const std::vector<std::string>& units) {
+  if (names.size() != units.size()) {
+    throw std::invalid_argument("result file: simulation '" + simulation + "': " +
+                                std::to_string(names.size()) + " " + what + " names but " +
+                                std::to_string(units.size()) + " " + what + " units");
+  }
+}
+
+}  // namespace
+
+// ---- ResultFile ----------------------------------------------------------------------------
+
+struct ResultFile::Impl {
+  std::string path, temporary_path;
+  UnitSystem units;
+  Handle file;
+  bool committed = false;
+  // Shared with the writers, which may outlive this object.
+  std::shared_ptr<int> open_streams = std::make_shared<int>(0);
+
+  Location Root() const { return {file.get(), temporary_path, "/"}; }
+};
+
+ResultFile::ResultFile(const std::string& path, const UnitSystem& units)
+    : impl_(std::make_shared<Impl>()) {
+  QuietHdf5 quiet;
+  impl_->path = path;
+  impl_->temporary_path = path + ".tmp-" + std::to_string(static_cast<long>(getpid()));
+  impl_->units = units;
+  impl_->file = Checked(H5Fcreate(impl_->temporary_path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT,
+                                  H5P_DEFAULT),
+                        H5Fclose, impl_->temporary_path, "create the file");
+}
+
+ResultFile::~ResultFile() {
+  if (impl_->committed) return;
+  QuietHdf5 quiet;
+  impl_->file.Reset();
+  std::remove(impl_->temporary_path.c_str());
+}
+
+const std::string& ResultFile::path() const { return impl_->path; }
+const std::string& ResultFile::temporary_path() const { return impl_->temporary_path; }
+
+void ResultFile::WriteProvenance(const Provenance& provenance) {
+  QuietHdf5 quiet;
+  const Location root = impl_->Root();
+  const UnitSystem& units = impl_->units;
+  WriteStringAttribute(root, "adam_version", ADAM_VERSION);
+  WriteStringAttribute(root, "created", UtcNow());
+  WriteStringAttribute(root, "deck_path", provenance.deck_path);
+  WriteStringAttribute(root, "command_line", provenance.command_line);
+  WriteStringAttribute(root, "units_system", units.name);
+  WriteStringAttribute(root, "unit_length", units.length);
+  WriteStringAttribute(root, "unit_mass", units.mass);
+  WriteStringAttribute(root, "unit_time", units.time);
+  WriteStringAttribute(root, "unit_force", units.force);
+  Handle group = OpenOrCreateGroup(root, "provenance");
+  WriteString({group.get(), root.file, "/provenance"}, "deck", provenance.deck_text);
+}
+
+void ResultFile::WriteModel(const AeroelasticPlant& plant) {
+  QuietHdf5 quiet;
+  const UnitSystem& units = impl_->units;
+  const ModalStructure& s = plant.structure;
+  const Eigen::Index n_s = s.num_structural(), n_c = s.num_controls();
+  // An absent matrix (size 0) means zero.
+  auto or_zero = [](const Eigen::MatrixXd& m, Eigen::Index rows,
+                    Eigen::Index cols) -> Eigen::MatrixXd {
+    if (m.size() == 0) return Eigen::MatrixXd::Zero(rows, cols);
+    return m;
+  };
+  Handle group = OpenOrCreateGroup(impl_->Root(), "model");
+  const Location at{group.get(), impl_->temporary_path, "/model"};
+  WriteStringAttribute(at, "name", plant.name);
+  WriteStringAttribute(at, "generalized_units",
+                       "M, C, K per unit of the generalized coordinates; generalized force "
+                       "F = q_dyn * reference_area * Q(ik) * xi");
+  WriteQuantityAttribute(at, "semichord", plant.reference.semichord, units.length);
+  WriteQuantityAttribute(at, "reference_area", plant.reference.reference_area, units.area());
+  WriteStrings(at, "coordinates", s.coordinates);
+  WriteStrings(at, "control_surfaces", s.control_surfaces);
+  const std::string mass_unit = units.force + "*" + units.time + "^2";
+  const std::string damping_unit = units.force + "*" + units.time;
+  WriteMatrix(at, "M", s.mass, mass_unit);
+  WriteMatrix(at, "C", or_zero(s.damping, n_s, n_s), damping_unit);
+  WriteMatrix(at, "K", s.stiffness, units.force);
+  Eigen::VectorXd g = s.structural_damping;
+  if (g.size() == 0) g = Eigen::VectorXd::Zero(n_s);
+  WriteVector(at, "structural_damping_g", g, kNondimensional);
+  WriteMatrix(at, "M_sc", or_zero(s.mass_sc, n_s, n_c), mass_unit);
+  WriteMatrix(at, "C_sc", or_zero(s.damping_sc, n_s, n_c), damping_unit);
+  WriteMatrix(at, "K_sc", or_zero(s.stiffness_sc, n_s, n_c), units.force);
+  std::vector<double> machs;
+  for (const AeroTable& table : plant.tables) machs.push_back(table.mach);
+  WriteVector(at, "mach_numbers", machs, kNondimensional);
+}
+
+void ResultFile::WriteFit(const std::string& name, const AeroFit& fit, const AeroTable& table) {
+  QuietHdf5 quiet;
+  CheckGroupName(name, "fit");
+  Handle fits = OpenOrCreateGroup(impl_->Root(), "fits");
+  const Location fits_at{fits.get(), impl_->temporary_path, "/fits"};
+  Handle group = OpenOrCreateGroup(fits_at, name);
+  const Location at{group.get(), impl_->temporary_path, fits_at.Child(name)};
+  WriteStringAttribute(at, "kind", FitKindName(fit));
+  WriteIntegerAttribute(at, "num_ranges", 1);
+  WriteTable(at, table);
+  std::visit([&](const auto& f) { WriteFitContents(at, f, table); }, fit);
+}
+
+void ResultFile::WritePadeRanges(const std::string& name, const std::vector<PadeFit>& ranges,
+                                 const AeroTable& table) {
+  QuietHdf5 quiet;
+  CheckGroupName(name, "fit");
+  Handle fits = OpenOrCreateGroup(impl_->Root(), "fits");
+  const Location fits_at{fits.get(), impl_->temporary_path, "/fits"};
+  Handle group = OpenOrCreateGroup(fits_at, name);
+  const Location at{group.get(), impl_->temporary_path, fits_at.Child(name)};
+  WriteStringAttribute(at, "kind", "pade");
+  WriteIntegerAttribute(at, "num_ranges", static_cast<long long>(ranges.size()));
+  WriteTable(at, table);
+  for (std::size_t i = 0; i < ranges.size(); ++i) {
+    const std::string range_name = "range_" + std::to_string(i);
+    Handle range = OpenOrCreateGroup(at, range_name);
+    WriteFitContents({range.get(), at.file, at.Child(range_name)}, ranges[i], table);
+  }
+}
+
+void ResultFile::WriteRootLocus(const VelocityRootLocus& locus) {
+  QuietHdf5 quiet;
+  CheckGroupName(locus.fit, "root-locus fit");
+  const std::string object = "/flutter/" + locus.fit;
+  CheckNamesMatch(object, "eigenvalues", locus.branch_names.size(), locus.eigenvalues.rows(),
+                  locus.velocities.size(), locus.eigenvalues.cols());
+  const UnitSystem& units = impl_->units;
+  Handle flutter = OpenOrCreateGroup(impl_->Root(), "flutter");
+  Handle group =
+      OpenOrCreateGroup({flutter.get(), impl_->temporary_path, "/flutter"}, locus.fit);
+  const Location at{group.get(), impl_->temporary_path, object};
+  WriteStringAttribute(at, "fit", locus.fit);
+  WriteQuantityAttribute(at, "density", locus.density, units.density());
+  WriteVector(at, "velocity", locus.velocities, units.velocity());
+  WriteStrings(at, "branch_names", locus.branch_names);
+  const Eigen::MatrixXcd& s = locus.eigenvalues;
+  WriteMatrix(at, "eigenvalue_real", s.real(), EigenvalueUnit(units));
+  WriteMatrix(at, "eigenvalue_imag", s.imag(), EigenvalueUnit(units));
+  WriteMatrix(at, "damping_ratio", s.unaryExpr([](std::complex<double> z) { return DampingRatio(z); }), kNondimensional);
+  WriteMatrix(at, "frequency_hz", s.imag() / kTwoPi, FrequencyHzUnit(units));
+}
+
+void ResultFile::WritePk(const PkCurves& curves) {
+  QuietHdf5 quiet;
+  CheckNamesMatch("/pk", "damping_ratio", curves.mode_names.size(), curves.damping_ratio.rows(),
+                  curves.velocities.size(), curves.damping_ratio.cols());
+  CheckNamesMatch("/pk", "frequency_hz", curves.mode_names.size(), curves.frequency_hz.rows(),
+                  curves.velocities.size(), curves.frequency_hz.cols());
+  const UnitSystem& units = impl_->units;
+  Handle group = OpenOrCreateGroup(impl_->Root(), "pk");
+  const Location at{group.get(), impl_->temporary_path, "/pk"};
+  WriteQuantityAttribute(at, "density", curves.density, units.density());
+  WriteVector(at, "velocity", curves.velocities, units.velocity());
+  WriteStrings(at, "mode_names", curves.mode_names);
+  WriteMatrix(at, "damping_ratio", curves.damping_ratio, kNondimensional);
+  WriteMatrix(at, "frequency_hz", curves.frequency_hz, FrequencyHzUnit(units));
+}
+
+void ResultFile::WriteCrossings(const std::vector<Crossing>& crossings) {
+  QuietHdf5 quiet;
+  const UnitSystem& units = impl_->units;
+  std::vector<std::string> kind, method, fit, fit_kind, mode, direction;
+  std::vector<double> speed, frequency_hz, frequency_rad_s, reduced_frequency, real, imag;
+  for (const Crossing& c : crossings) {
+    kind.push_back(c.kind == Crossing::Kind::kFlutter ? "flutter" : "divergence");
+    method.push_back(c.method);
+    fit.push_back(c.fit);
+    fit_kind.push_back(c.fit_kind);
+    mode.push_back(c.mode);
+    direction.push_back(c.destabilizing ? "destabilizing" : "stabilizing");
+    speed.push_back(c.speed);
+    frequency_hz.push_back(c.frequency_rad_s / kTwoPi);
+    frequency_rad_s.push_back(c.frequency_rad_s);
+    reduced_frequency.push_back(c.reduced_frequency);
+    real.push_back(c.eigenvalue.real());
+    imag.push_back(c.eigenvalue.imag());
+  }
+  Handle group = OpenOrCreateGroup(impl_->Root(), "crossings");
+  const Location at{group.get(), impl_->temporary_path, "/crossings"};
+  WriteIntegerAttribute(at, "count", static_cast<long long>(crossings.size()));
+  WriteStrings(at, "kind", kind);
+  WriteStrings(at, "method", method);
+  WriteStrings(at, "fit", fit);
+  WriteStrings(at, "fit_kind", fit_kind);
+  WriteVector(at, "speed", speed, units.velocity());
+  WriteVector(at, "frequency_hz", frequency_hz, FrequencyHzUnit(units));
+  WriteVector(at, "frequency_rad_s", frequency_rad_s, units.rate());
+  WriteVector(at, "reduced_frequency", reduced_frequency, kNondimensional);
+  WriteStrings(at, "mode", mode);
+  WriteStrings(at, "direction", direction);
+  WriteVector(at, "eigenvalue_real", real, EigenvalueUnit(units));
+  WriteVector(at, "eigenvalue_imag", imag, EigenvalueUnit(units));
+}
+
+void ResultFile::Commit() {
+  QuietHdf5 quiet;
+  if (impl_->committed) throw std::logic_error("ResultFile::Commit: " + impl_->path +
+                                               " was already committed");
+  if (*impl_->open_streams > 0) {
+    throw std::logic_error("ResultFile::Commit: " + std::to_string(*impl_->open_streams) +
+                           " time histor(ies) of " + impl_->path +
+                           " still streaming; call TimeHistoryWriter::Finish first");
+  }
+  const std::string& temporary = impl_->temporary_path;
+  CheckStatus(H5Fflush(impl_->file.get(), H5F_SCOPE_GLOBAL), temporary, "flush the file");
+  if (!impl_->file.Reset()) ThrowHdf5(temporary, "close the file");
+  if (std::rename(temporary.c_str(), impl_->path.c_str()) != 0) {
+    const std::string reason = std::strerror(errno);
+    std::remove(temporary.c_str());
+    throw std::runtime_error("result file: cannot rename " + temporary + " to " + impl_->path +
+                             ": " + reason);
+  }
+  impl_->committed = true;
+}
+
+// ---- TimeHistoryWriter ---------------------------------------------------------------------
+
+struct TimeHistoryWriter::Impl {
+  std::string file, group_path;
+  std::shared_ptr<int> open_streams;
+  Handle group, time, states, outputs;
+  hsize_t num_states = 0, num_outputs = 0, chunk_rows = 0;
+  std::vector<double> time_buffer, state_buffer, output_buffer;  // row-major blocks
+  hsize_t buffered = 0, rows_in_file = 0;
+  int chunks_since_flush = 0;
+  bool finished = false;
+
+  ~Impl() {
+    if (!finished) --*open_streams;
+  }
+
+  void WriteBuffered() {
+    AppendRows(time.get(), file, group_path + "/time", true, rows_in_file, buffered, 1,
+               time_buffer.data());
+    AppendRows(states.get(), file, group_path + "/states", false, rows_in_file, buffered,
+               num_states, state_buffer.data());
+    AppendRows(outputs.get(), file, group_path + "/outputs", false, rows_in_file, buffered,
+               num_outputs, output_buffer.data());
+    rows_in_file += buffered;
+    buffered = 0;
+    if (++chunks_since_flush >= kFlushEveryChunks) {
+      CheckStatus(H5Fflush(group.get(), H5F_SCOPE_GLOBAL), file, "flush the file");
+      chunks_since_flush = 0;
+    }
+  }
+};
+
+TimeHistoryWriter::TimeHistoryWriter(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+TimeHistoryWriter::TimeHistoryWriter(TimeHistoryWriter&&) noexcept = default;
+TimeHistoryWriter& TimeHistoryWriter::operator=(TimeHistoryWriter&&) noexcept = default;
+TimeHistoryWriter::~TimeHistoryWriter() {
+  QuietHdf5 quiet;
+  impl_.reset();
+}
+
+void TimeHistoryWriter::Append(double t, const Eigen::VectorXd& x, const Eigen::VectorXd& y) {
+  Impl& w = *impl_;
+  if (w.finished) {
+    throw std::invalid_argument("TimeHistoryWriter " + w.group_path + ": Append after Finish");
+  }
+  if (static_cast<hsize_t>(x.size()) != w.num_states ||
+      static_cast<hsize_t>(y.size()) != w.num_outputs) {
+    throw std::invalid_argument("TimeHistoryWriter " + w.group_path + ": got x of size " +
+                                std::to_string(x.size()) + " and y of size " +
+                                std::to_string(y.size()) + ", expected " +
+                                std::to_string(w.num_states) + " and " +
+                                std::to_string(w.num_outputs));
+  }
+  const hsize_t row = w.buffered;
+  w.time_buffer[row] = t;
+  std::copy(x.data(), x.data() + x.size(), w.state_buffer.begin() + row * w.num_states);
+  std::copy(y.data(), y.data() + y.size(), w.output_buffer.begin() + row * w.num_outputs);
+  ++w.buffered;
+  if (w.buffered == w.chunk_rows) {
+    QuietHdf5 quiet;
+    w.WriteBuffered();
+  }
+}
+
+void TimeHistoryWriter::Finish(const SolverStatistics& statistics) {
+  Impl& w = *impl_;
+  if (w.finished) {
+    throw std::invalid_argument("TimeHistoryWriter " + w.group_path + ": Finish called twice");
+  }
+  QuietHdf5 quiet;
+  w.WriteBuffered();
+  const Location at{w.group.get(), w.file, w.group_path};
+  WriteIntegerAttribute(at, "solver_steps", statistics.steps);
+  WriteIntegerAttribute(at, "solver_rhs_evals", statistics.rhs_evals);
+  WriteIntegerAttribute(at, "solver_jac_evals", statistics.jac_evals);
+  WriteIntegerAttribute(at, "solver_linear_setups", statistics.linear_setups);
+  WriteIntegerAttribute(at, "solver_error_test_failures", statistics.error_test_failures);
+  WriteIntegerAttribute(at, "solver_nonlinear_iterations", statistics.nonlinear_iterations);
+  WriteIntegerAttribute(at, "solver_nonlinear_convergence_failures",
+                        statistics.nonlinear_convergence_failures);
+  WriteStringAttribute(at, "linear_solver", statistics.linear_solver);
+  const long long complete = 1;
+  Handle attribute = Checked(H5Aopen(w.group.get(), "complete", H5P_DEFAULT), H5Aclose, w.file,
+                             "open attribute complete of " + w.group_path);
+  CheckStatus(H5Awrite(attribute.get(), H5T_NATIVE_LLONG, &complete), w.file,
+              "write attribute complete of " + w.group_path);
+  attribute.Reset();
+  w.time.Reset();
+  w.states.Reset();
+  w.outputs.Reset();
+  CheckStatus(H5Fflush(w.group.get(), H5F_SCOPE_GLOBAL), w.file, "flush the file");
+  w.group.Reset();
+  w.finished = true;
+  --*w.open_streams;
+}
+
+long TimeHistoryWriter::rows_written() const {
+  return static_cast<long>(impl_->rows_in_file + impl_->buffered);
+}
+
+int TimeHistoryWriter::chunk_rows() const { return static_cast<int>(impl_->chunk_rows); }
+
+TimeHistoryWriter ResultFile::StartTimeHistory(const TimeHistorySpec& spec) {
+  QuietHdf5 quiet;
+  CheckGroupName(spec.name, "simulation");
+  CheckColumnLabels(spec.name, "state", spec.state_names, spec.state_units);
+  CheckColumnLabels(spec.name, "output", spec.output_names, spec.output_units);
+  const UnitSystem& units = impl_->units;
+  auto w = std::make_unique<TimeHistoryWriter::Impl>();
+  w->open_streams = impl_->open_streams;
+  ++*w->open_streams;  // from here on ~Impl balances it, also if this function throws
+  w->file = impl_->temporary_path;
+  w->group_path = "/simulations/" + spec.name;
+  w->num_states = spec.state_names.size();
+  w->num_outputs = spec.output_names.size();
+  const std::size_t widest = std::max<std::size_t>({w->num_states, w->num_outputs, 1});
+  w->chunk_rows = static_cast<hsize_t>(std::clamp<std::size_t>(
+      kTargetChunkBytes / (sizeof(double) * widest), 1, kMaxChunkRows));
+  w->time_buffer.resize(w->chunk_rows);
+  w->state_buffer.resize(w->chunk_rows * w->num_states);
+  w->output_buffer.resize(w->chunk_rows * w->num_outputs);
+
+  Handle simulations = OpenOrCreateGroup(impl_->Root(), "simulations");
+  w->group = Checked(H5Gcreate2(simulations.get(), spec.name.c_str(), H5P_DEFAULT, H5P_DEFAULT,
+                                H5P_DEFAULT),
+                     H5Gclose, w->file, "create group " + w->group_path);
+  const Location at{w->group.get(), w->file, w->group_path};
+  WriteIntegerAttribute(at, "complete", 0);
+  WriteStringAttribute(at, "fit", spec.fit);
+  WriteQuantityAttribute(at, "velocity", spec.velocity, units.velocity());
+  WriteQuantityAttribute(at, "density", spec.density, units.density());
+  WriteIntegerAttribute(at, "chunk_rows", static_cast<long long>(w->chunk_rows));
+
+  w->time = CreateExtendible(at, "time", 1, true, w->chunk_rows);
+  WriteStringAttribute({w->time.get(), w->file, at.Child("time")}, "unit", units.time);
+  w->states = CreateExtendible(at, "states", w->num_states, false, w->chunk_rows);
+  w->outputs = CreateExtendible(at, "outputs", w->num_outputs, false, w->chunk_rows);
+  const struct {
+    hid_t id;
+    const char* name;
+    const std::vector<std::string>& names;
+    const std::vector<std::string>& units;
+  } tables[] = {{w->states.get(), "states", spec.state_names, spec.state_units},
+                {w->outputs.get(), "outputs", spec.output_names, spec.output_units}};
+  for (const auto& table : tables) {
+    const Location dataset{table.id, w->file, at.Child(table.name)};
+    WriteStringAttribute(dataset, "unit", CommonUnit(table.units));
+    WriteStringsAttribute(dataset, "column_names", table.names);
+    WriteStringsAttribute(dataset, "column_units", table.units);
+  }
+  return TimeHistoryWriter(std::move(w));
+}
+
+}  // namespace adam

@@ -1,0 +1,518 @@
+#include "outputs/result_file.h"
+
+#include <unistd.h>
+
+#include <cmath>
+#include <complex>
+#include <filesystem>
+#include <regex>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <hdf5.h>
+
+#include "tests/outputs/sample_results.h"
+
+namespace adam {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Values are copied, not computed, on the way to the file: they must come back bit-identical.
+// Derived quantities (fit evaluated at k, damping ratio, Hz) are recomputed here in a different
+// order of operations, so they agree to a few ulps of their magnitude.
+constexpr double kRoundOffTol = 1e-13;
+
+// ---- reading helpers (plain HDF5 C API) ----------------------------------------------------
+
+struct Array {
+  std::vector<hsize_t> dims;
+  std::vector<double> values;
+};
+
+class Reader {
+ public:
+  explicit Reader(const std::string& path)
+      : file_(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT)) {
+    if (file_ < 0) throw std::runtime_error("cannot open " + path);
+  }
+  ~Reader() { H5Fclose(file_); }
+
+  Array Doubles(const std::string& name) const {
+    const hid_t dataset = Open(name);
+    const hid_t space = H5Dget_space(dataset);
+    Array array;
+    array.dims.resize(H5Sget_simple_extent_ndims(space));
+    H5Sget_simple_extent_dims(space, array.dims.data(), nullptr);
+    array.values.resize(H5Sget_simple_extent_npoints(space));
+    if (!array.values.empty()) {
+      EXPECT_GE(H5Dread(dataset, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT,
+                        array.values.data()),
+                0);
+    }
+    H5Sclose(space);
+    H5Dclose(dataset);
+    return array;
+  }
+
+  std::vector<std::string> Strings(const std::string& name) const {
+    const hid_t dataset = Open(name);
+    const hid_t space = H5Dget_space(dataset);
+    std::vector<std::string> strings = ReadVlenStrings(
+        H5Sget_simple_extent_npoints(space),
+        [&](hid_t type, void* data) { return H5Dread(dataset, type, H5S_ALL, H5S_ALL,
+                                                     H5P_DEFAULT, data); },
+        space);
+    H5Sclose(space);
+    H5Dclose(dataset);
+    return strings;
+  }
+
+  std::vector<std::string> StringsAttribute(const std::string& object,
+                                            const std::string& name) const {
+    const hid_t attribute = H5Aopen_by_name(file_, object.c_str(), name.c_str(), H5P_DEFAULT,
+                                            H5P_DEFAULT);
+    EXPECT_GE(attribute, 0) << object << " has no attribute " << name;
+    const hid_t space = H5Aget_space(attribute);
+    std::vector<std::string> strings = ReadVlenStrings(
+        H5Sget_simple_extent_npoints(space),
+        [&](hid_t type, void* data) { return H5Aread(attribute, type, data); }, space);
+    H5Sclose(space);
+    H5Aclose(attribute);
+    return strings;
+  }
+
+  std::string StringAttribute(const std::string& object, const std::string& name) const {
+    const std::vector<std::string> strings = StringsAttribute(object, name);
+    return strings.size() == 1 ? strings[0] : "<not a scalar string>";
+  }
+
+  double DoubleAttribute(const std::string& object, const std::string& name) const {
+    double value = std::nan("");
+    ReadNumericAttribute(object, name, H5T_NATIVE_DOUBLE, &value);
+    return value;
+  }
+
+  long long IntegerAttribute(const std::string& object, const std::string& name) const {
+    long long value = -999;
+    ReadNumericAttribute(object, name, H5T_NATIVE_LLONG, &value);
+    return value;
+  }
+
+  std::string Unit(const std::string& dataset) const { return StringAttribute(dataset, "unit"); }
+
+  hid_t OpenDataset(const std::string& name) const { return Open(name); }
+
+ private:
+  hid_t Open(const std::string& name) const {
+    const hid_t dataset = H5Dopen2(file_, name.c_str(), H5P_DEFAULT);
+    if (dataset < 0) throw std::runtime_error("no dataset " + name);
+    return dataset;
+  }
+
+  template <typename ReadFunction>
+  static std::vector<std::string> ReadVlenStrings(hssize_t count, ReadFunction read,
+                                                  hid_t space) {
+    const hid_t type = H5Tcopy(H5T_C_S1);
+    H5Tset_size(type, H5T_VARIABLE);
+    H5Tset_cset(type, H5T_CSET_UTF8);
+    std::vector<char*> pointers(count, nullptr);
+    std::vector<std::string> strings;
+    if (count > 0 && read(type, pointers.data()) >= 0) {
+      for (char* p : pointers) strings.emplace_back(p != nullptr ? p : "");
+      H5Dvlen_reclaim(type, space, H5P_DEFAULT, pointers.data());
+    }
+    H5Tclose(type);
+    return strings;
+  }
+
+  void ReadNumericAttribute(const std::string& object, const std::string& name, hid_t type,
+                            void* value) const {
+    const hid_t attribute = H5Aopen_by_name(file_, object.c_str(), name.c_str(), H5P_DEFAULT,
+                                            H5P_DEFAULT);
+    ASSERT_GE(attribute, 0) << object << " has no attribute " << name;
+    EXPECT_GE(H5Aread(attribute, type, value), 0);
+    H5Aclose(attribute);
+  }
+
+  hid_t file_;
+};
+
+std::string TestPath(const std::string& name) {
+  const fs::path directory = fs::path(ADAM_BINARY_DIR) / "tests" / "outputs";
+  fs::create_directories(directory);
+  const fs::path path = directory / (name + "-" + std::to_string(getpid()) + ".h5");
+  fs::remove(path);
+  return path.string();
+}
+
+std::complex<double> RogerAt(const RogerFit& fit, int i, int j, double k) {
+  const std::complex<double> p(0.0, k);
+  std::complex<double> q = fit.coefficients[0](i, j) + fit.coefficients[1](i, j) * p +
+                           fit.coefficients[2](i, j) * p * p;
+  for (std::size_t lag = 0; lag < fit.lags.size(); ++lag) {
+    q += fit.coefficients[lag + 3](i, j) * p / (p + fit.lags[lag]);
+  }
+  return q;
+}
+
+std::complex<double> PadeAt(const PadeFit& fit, int i, int j, double k) {
+  const std::complex<double> p(0.0, k);
+  std::complex<double> numerator = 0.0, denominator = 0.0;
+  for (int m = static_cast<int>(fit.numerator.size()) - 1; m >= 0; --m) {
+    numerator = numerator * p + fit.numerator[m](i, j);
+  }
+  for (int m = static_cast<int>(fit.denominator.size()) - 1; m >= 0; --m) {
+    denominator = denominator * p + fit.denominator(m);
+  }
+  return numerator / denominator;
+}
+
+// Element (i, j) of the n-th matrix of an n x rows x cols dataset.
+double At(const Array& a, std::size_t n, std::size_t i, std::size_t j) {
+  return a.values[(n * a.dims[1] + i) * a.dims[2] + j];
+}
+
+template <typename Evaluate>
+void ExpectFitAtTable(const Reader& reader, const std::string& group, Evaluate evaluate) {
+  const Array real = reader.Doubles(group + "/fit_real");
+  const Array imag = reader.Doubles(group + "/fit_imag");
+  ASSERT_EQ(real.dims, (std::vector<hsize_t>{sample::kTableK.size(), sample::kRows,
+                                             sample::kCols}));
+  for (std::size_t n = 0; n < sample::kTableK.size(); ++n) {
+    for (int i = 0; i < sample::kRows; ++i) {
+      for (int j = 0; j < sample::kCols; ++j) {
+        const std::complex<double> expected = evaluate(i, j, sample::kTableK[n]);
+        const double scale = std::abs(expected);
+        EXPECT_NEAR(At(real, n, i, j), expected.real(), kRoundOffTol * scale) << group;
+        EXPECT_NEAR(At(imag, n, i, j), expected.imag(), kRoundOffTol * scale) << group;
+      }
+    }
+  }
+  EXPECT_EQ(reader.Unit(group + "/fit_real"), "1");
+}
+
+// ---- temporary-then-rename -----------------------------------------------------------------
+
+TEST(ResultFile, WritesTemporaryAndRenamesOnCommit) {
+  const std::string path = TestPath("commit");
+  ResultFile dut(path, UnitSystem{});
+  EXPECT_EQ(dut.temporary_path(), path + ".tmp-" + std::to_string(getpid()));
+  EXPECT_TRUE(fs::exists(dut.temporary_path()));
+  EXPECT_FALSE(fs::exists(path));
+  dut.WriteProvenance(sample::MakeProvenance());
+  dut.Commit();
+  EXPECT_TRUE(fs::exists(path));
+  EXPECT_FALSE(fs::exists(dut.temporary_path()));
+  EXPECT_EQ(Reader(path).StringAttribute("/", "adam_version"), ADAM_VERSION);
+  fs::remove(path);
+}
+
+TEST(ResultFile, RemovesTemporaryWhenDestroyedWithoutCommit) {
+  const std::string path = TestPath("abandoned");
+  std::string temporary;
+  {
+    ResultFile dut(path, UnitSystem{});
+    temporary = dut.temporary_path();
+    dut.WriteModel(sample::MakePlant());
+    TimeHistoryWriter history = dut.StartTimeHistory(sample::MakeHistorySpec("run"));
+    history.Append(0.0, sample::SampleState(0), sample::SampleOutput(0));
+    EXPECT_TRUE(fs::exists(temporary));
+  }
+  EXPECT_FALSE(fs::exists(temporary));
+  EXPECT_FALSE(fs::exists(path));
+}
+
+TEST(ResultFile, FailsToCreateInMissingDirectoryNamingThePath) {
+  const std::string path = TestPath("x") + ".missing-dir/result.h5";
+  try {
+    ResultFile dut(path, UnitSystem{});
+    FAIL() << "created " << path;
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find(path + ".tmp-"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("cannot create the file"), std::string::npos)
+        << e.what();
+  }
+}
+
+TEST(ResultFile, CommitRefusesWhileHistoryStreams) {
+  const std::string path = TestPath("streaming");
+  ResultFile dut(path, UnitSystem{});
+  TimeHistoryWriter history = dut.StartTimeHistory(sample::MakeHistorySpec("run"));
+  EXPECT_THROW(dut.Commit(), std::logic_error);
+  history.Finish(sample::MakeStatistics());
+  dut.Commit();
+  EXPECT_TRUE(fs::exists(path));
+  fs::remove(path);
+}
+
+// ---- contents ------------------------------------------------------------------------------
+
+class SampleFile : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    path_ = new std::string(TestPath("sample"));
+    sample::WriteSampleFile(*path_, kRows);
+  }
+  static void TearDownTestSuite() {
+    fs::remove(*path_);
+    delete path_;
+  }
+  static constexpr long kRows = 10;
+  static std::string* path_;
+  Reader reader_{*path_};
+};
+std::string* SampleFile::path_ = nullptr;
+
+TEST_F(SampleFile, ProvenanceHasVersionTimeDeckAndUnits) {
+  const Provenance provenance = sample::MakeProvenance();
+  EXPECT_EQ(reader_.StringAttribute("/", "adam_version"), ADAM_VERSION);
+  EXPECT_TRUE(std::regex_match(reader_.StringAttribute("/", "created"),
+                               std::regex(R"(\d{4}-\d\d-\d\dT\d\d:\d\d:\d\dZ)")));
+  EXPECT_EQ(reader_.StringAttribute("/", "deck_path"), provenance.deck_path);
+  EXPECT_EQ(reader_.StringAttribute("/", "command_line"), provenance.command_line);
+  EXPECT_EQ(reader_.StringAttribute("/", "units_system"), "SI");
+  EXPECT_EQ(reader_.StringAttribute("/", "unit_length"), "m");
+  EXPECT_EQ(reader_.StringAttribute("/", "unit_time"), "s");
+  EXPECT_EQ(reader_.Strings("/provenance/deck"), std::vector<std::string>{provenance.deck_text});
+}
+
+TEST_F(SampleFile, ModelMatricesAreRowMajorWithUnits) {
+  const AeroelasticPlant plant = sample::MakePlant();
+  EXPECT_EQ(reader_.Strings("/model/coordinates"), plant.structure.coordinates);
+  EXPECT_EQ(reader_.Strings("/model/control_surfaces"), plant.structure.control_surfaces);
+  const Array m = reader_.Doubles("/model/M");
+  EXPECT_EQ(m.dims, (std::vector<hsize_t>{2, 2}));
+  EXPECT_EQ(m.values, (std::vector<double>{1.0, 0.2, 0.2, 0.25}));
+  const Array m_sc = reader_.Doubles("/model/M_sc");
+  EXPECT_EQ(m_sc.dims, (std::vector<hsize_t>{2, 1}));
+  EXPECT_EQ(m_sc.values, (std::vector<double>{0.01, 0.02}));
+  // C was not given: written as zeros of the right size.
+  EXPECT_EQ(reader_.Doubles("/model/C").values, std::vector<double>(4, 0.0));
+  EXPECT_EQ(reader_.Unit("/model/M"), "N*s^2");
+  EXPECT_EQ(reader_.Unit("/model/C"), "N*s");
+  EXPECT_EQ(reader_.Unit("/model/K"), "N");
+  EXPECT_EQ(reader_.DoubleAttribute("/model", "semichord"), 0.5);
+  EXPECT_EQ(reader_.StringAttribute("/model", "semichord_unit"), "m");
+  EXPECT_EQ(reader_.StringAttribute("/model", "reference_area_unit"), "m^2");
+}
+
+TEST_F(SampleFile, RogerFitHasTableEvaluationCoefficientsAndErrors) {
+  const RogerFit roger = sample::MakeRoger();
+  const AeroTable table = sample::MakeTable();
+  EXPECT_EQ(reader_.StringAttribute("/fits/roger", "kind"), "roger");
+  EXPECT_EQ(reader_.Doubles("/fits/roger/k").values, sample::kTableK);
+  const Array q_imag = reader_.Doubles("/fits/roger/q_imag");
+  EXPECT_EQ(At(q_imag, 4, 1, 2), table.matrices[4](1, 2).imag());
+  const Array coefficients = reader_.Doubles("/fits/roger/coefficients");
+  ASSERT_EQ(coefficients.dims, (std::vector<hsize_t>{4, 2, 3}));
+  EXPECT_EQ(At(coefficients, 3, 1, 2), roger.coefficients[3](1, 2));
+  EXPECT_EQ(At(coefficients, 1, 0, 2), roger.coefficients[1](0, 2));
+  EXPECT_EQ(reader_.Doubles("/fits/roger/lags").values, roger.lags);
+  EXPECT_EQ(reader_.Doubles("/fits/roger/errors/rms_relative_to_norm").values[5],
+            roger.errors.rms_relative_to_norm(1, 2));
+  ExpectFitAtTable(reader_, "/fits/roger",
+                   [&](int i, int j, double k) { return RogerAt(roger, i, j, k); });
+}
+
+TEST_F(SampleFile, PadeFitsHaveDenominatorNumeratorAndRanges) {
+  const PadeFit pade = sample::MakePade(0.0, 1.0, 0.5, 0.1);
+  EXPECT_EQ(reader_.StringAttribute("/fits/pade", "kind"), "pade");
+  EXPECT_EQ(reader_.IntegerAttribute("/fits/pade", "numerator_order"), 2);
+  EXPECT_EQ(reader_.Doubles("/fits/pade/denominator").values,
+            (std::vector<double>{1.0, 0.5, 0.1}));
+  EXPECT_EQ(reader_.Doubles("/fits/pade/numerator").dims, (std::vector<hsize_t>{3, 2, 3}));
+  EXPECT_EQ(reader_.Doubles("/fits/pade/k_range").values, (std::vector<double>{0.0, 1.0}));
+  ExpectFitAtTable(reader_, "/fits/pade",
+                   [&](int i, int j, double k) { return PadeAt(pade, i, j, k); });
+
+  EXPECT_EQ(reader_.IntegerAttribute("/fits/pade_ranges", "num_ranges"), 2);
+  const PadeFit second = sample::MakePade(0.5, 2.0, 0.8, 0.2);
+  EXPECT_EQ(reader_.Doubles("/fits/pade_ranges/range_1/k_range").values,
+            (std::vector<double>{0.5, 2.0}));
+  ExpectFitAtTable(reader_, "/fits/pade_ranges/range_1",
+                   [&](int i, int j, double k) { return PadeAt(second, i, j, k); });
+}
+
+TEST_F(SampleFile, RootLocusHasEigenvaluesDampingFrequencyAndUnits) {
+  const VelocityRootLocus locus = sample::MakeLocus();
+  const std::string group = "/flutter/roger";
+  EXPECT_EQ(reader_.Doubles(group + "/velocity").values, locus.velocities);
+  EXPECT_EQ(reader_.Strings(group + "/branch_names"), locus.branch_names);
+  const Array real = reader_.Doubles(group + "/eigenvalue_real");
+  const Array imag = reader_.Doubles(group + "/eigenvalue_imag");
+  const Array zeta = reader_.Doubles(group + "/damping_ratio");
+  const Array hz = reader_.Doubles(group + "/frequency_hz");
+  ASSERT_EQ(real.dims, (std::vector<hsize_t>{2, 4}));
+  for (int b = 0; b < 2; ++b) {
+    for (int v = 0; v < 4; ++v) {
+      const std::complex<double> s = locus.eigenvalues(b, v);
+      EXPECT_EQ(real.values[b * 4 + v], s.real());
+      EXPECT_EQ(imag.values[b * 4 + v], s.imag());
+      EXPECT_NEAR(zeta.values[b * 4 + v], -s.real() / std::hypot(s.real(), s.imag()),
+                  kRoundOffTol);
+      // The formula of MakeLocus: Im(s) / 2 pi = (b + 1) (5 - 0.05 v).
+      EXPECT_NEAR(hz.values[b * 4 + v], (b + 1) * (5.0 - 0.05 * locus.velocities[v]),
+                  kRoundOffTol * 10.0);
+    }
+  }
+  EXPECT_EQ(reader_.Unit(group + "/velocity"), "m/s");
+  EXPECT_EQ(reader_.Unit(group + "/eigenvalue_real"), "1/s");
+  EXPECT_EQ(reader_.Unit(group + "/damping_ratio"), "1");
+  EXPECT_EQ(reader_.Unit(group + "/frequency_hz"), "Hz");
+  EXPECT_EQ(reader_.DoubleAttribute(group, "density"), 1.225);
+  EXPECT_EQ(reader_.StringAttribute(group, "density_unit"), "kg/m^3");
+}
+
+TEST_F(SampleFile, PkCurvesAndCrossingColumns) {
+  const PkCurves pk = sample::MakePk();
+  EXPECT_EQ(reader_.Doubles("/pk/velocity").values, pk.velocities);
+  EXPECT_EQ(reader_.Doubles("/pk/damping_ratio").values[2], pk.damping_ratio(0, 2));
+  EXPECT_EQ(reader_.Doubles("/pk/frequency_hz").values[3], pk.frequency_hz(1, 0));
+  EXPECT_EQ(reader_.Unit("/pk/frequency_hz"), "Hz");
+
+  const std::vector<Crossing> crossings = sample::MakeCrossings();
+  EXPECT_EQ(reader_.Strings("/crossings/kind"),
+            (std::vector<std::string>{"flutter", "divergence", "flutter", "flutter",
+                                      "divergence"}));
+  EXPECT_EQ(reader_.Strings("/crossings/method")[2], "p-k");
+  EXPECT_EQ(reader_.Strings("/crossings/fit"), (std::vector<std::string>{"roger", "roger", "",
+                                                                         "", ""}));
+  EXPECT_EQ(reader_.Strings("/crossings/direction")[3], "stabilizing");
+  const Array speed = reader_.Doubles("/crossings/speed");
+  const Array hz = reader_.Doubles("/crossings/frequency_hz");
+  for (std::size_t i = 0; i < crossings.size(); ++i) {
+    EXPECT_EQ(speed.values[i], crossings[i].speed);
+    EXPECT_NEAR(hz.values[i], crossings[i].frequency_rad_s / sample::kTwoPi, kRoundOffTol * 100);
+  }
+  EXPECT_EQ(reader_.Unit("/crossings/speed"), "m/s");
+  EXPECT_EQ(reader_.Unit("/crossings/frequency_rad_s"), "rad/s");
+  EXPECT_EQ(reader_.Unit("/crossings/reduced_frequency"), "1");
+}
+
+TEST_F(SampleFile, HistoryHasNamesUnitsStatisticsAndComplete) {
+  const std::string group = "/simulations/gust";
+  EXPECT_EQ(reader_.IntegerAttribute(group, "complete"), 1);
+  EXPECT_EQ(reader_.IntegerAttribute(group, "solver_steps"), 1234);
+  EXPECT_EQ(reader_.IntegerAttribute(group, "solver_nonlinear_convergence_failures"), 1);
+  EXPECT_EQ(reader_.StringAttribute(group, "linear_solver"), "dense");
+  EXPECT_EQ(reader_.StringAttribute(group, "fit"), "roger");
+  EXPECT_EQ(reader_.DoubleAttribute(group, "velocity"), 150.0);
+  EXPECT_EQ(reader_.StringAttribute(group, "velocity_unit"), "m/s");
+  EXPECT_EQ(reader_.Unit(group + "/time"), "s");
+  EXPECT_EQ(reader_.StringsAttribute(group + "/states", "column_names"),
+            (std::vector<std::string>{"h/b", "alpha", "counter"}));
+  EXPECT_EQ(reader_.StringsAttribute(group + "/states", "column_units"),
+            (std::vector<std::string>{"1", "rad", "1"}));
+  EXPECT_EQ(reader_.Unit(group + "/states"), "mixed: see column_units");
+  EXPECT_EQ(reader_.Unit(group + "/outputs"), "N");
+  EXPECT_EQ(reader_.Doubles(group + "/states").dims, (std::vector<hsize_t>{kRows, 3}));
+}
+
+// ---- streaming -----------------------------------------------------------------------------
+
+TEST(TimeHistoryWriter, StreamsManyChunksExactlyIntoCompressedChunks) {
+  const std::string path = TestPath("stream");
+  constexpr long kChunks = 5;
+  long rows = 0;
+  {
+    ResultFile file(path, UnitSystem{});
+    TimeHistoryWriter dut = file.StartTimeHistory(sample::MakeHistorySpec("long"));
+    ASSERT_EQ(dut.chunk_rows(), 1024);
+    rows = kChunks * dut.chunk_rows() + 17;  // a partial last chunk too
+    for (long r = 0; r < rows; ++r) {
+      dut.Append(sample::SampleTime(r), sample::SampleState(r), sample::SampleOutput(r));
+    }
+    EXPECT_EQ(dut.rows_written(), rows);
+    dut.Finish(sample::MakeStatistics());
+    EXPECT_THROW(dut.Append(0.0, sample::SampleState(0), sample::SampleOutput(0)),
+                 std::invalid_argument);
+    file.Commit();
+  }
+  const Reader reader(path);
+  const Array time = reader.Doubles("/simulations/long/time");
+  const Array states = reader.Doubles("/simulations/long/states");
+  const Array outputs = reader.Doubles("/simulations/long/outputs");
+  ASSERT_EQ(time.dims, std::vector<hsize_t>{static_cast<hsize_t>(rows)});
+  ASSERT_EQ(states.dims, (std::vector<hsize_t>{static_cast<hsize_t>(rows), 3}));
+  ASSERT_EQ(outputs.dims, (std::vector<hsize_t>{static_cast<hsize_t>(rows), 1}));
+  long mismatches = 0;
+  for (long r = 0; r < rows; ++r) {
+    const Eigen::VectorXd x = sample::SampleState(r);
+    mismatches += time.values[r] != sample::SampleTime(r);
+    for (int i = 0; i < 3; ++i) mismatches += states.values[r * 3 + i] != x(i);
+    mismatches += outputs.values[r] != sample::SampleOutput(r)(0);
+  }
+  EXPECT_EQ(mismatches, 0);
+
+  const hid_t dataset = reader.OpenDataset("/simulations/long/states");
+  const hid_t properties = H5Dget_create_plist(dataset);
+  hsize_t chunk[2] = {0, 0};
+  ASSERT_EQ(H5Pget_chunk(properties, 2, chunk), 2);
+  EXPECT_EQ(chunk[0], 1024u);
+  EXPECT_EQ(chunk[1], 3u);
+  unsigned flags = 0;
+  std::size_t num_values = 0;
+  EXPECT_GE(H5Pget_filter_by_id2(properties, H5Z_FILTER_DEFLATE, &flags, &num_values, nullptr,
+                                 0, nullptr, nullptr),
+            0);
+  H5Pclose(properties);
+  H5Dclose(dataset);
+  fs::remove(path);
+}
+
+TEST(TimeHistoryWriter, WideModelsGetShorterChunks) {
+  ResultFile file(TestPath("wide"), UnitSystem{});
+  TimeHistorySpec spec = sample::MakeHistorySpec("wide");
+  spec.state_names.assign(2000, "x");
+  spec.state_units.assign(2000, "1");
+  TimeHistoryWriter dut = file.StartTimeHistory(spec);
+  // About a megabyte per buffered block: 2^20 / (8 * 2000) = 65 rows.
+  EXPECT_EQ(dut.chunk_rows(), 65);
+}
+
+TEST(TimeHistoryWriter, UnfinishedHistoryStaysMarkedIncomplete) {
+  const std::string path = TestPath("unfinished");
+  {
+    ResultFile file(path, UnitSystem{});
+    {
+      TimeHistoryWriter dut = file.StartTimeHistory(sample::MakeHistorySpec("broken"));
+      dut.Append(0.0, sample::SampleState(0), sample::SampleOutput(0));
+    }
+    file.Commit();
+  }
+  EXPECT_EQ(Reader(path).IntegerAttribute("/simulations/broken", "complete"), 0);
+  fs::remove(path);
+}
+
+TEST(TimeHistoryWriter, RejectsWrongSizesNamingThem) {
+  ResultFile file(TestPath("sizes"), UnitSystem{});
+  TimeHistoryWriter dut = file.StartTimeHistory(sample::MakeHistorySpec("run"));
+  try {
+    dut.Append(0.0, Eigen::VectorXd::Zero(2), sample::SampleOutput(0));
+    FAIL() << "accepted a state of size 2";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("x of size 2"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("expected 3 and 1"), std::string::npos) << e.what();
+  }
+  TimeHistorySpec bad = sample::MakeHistorySpec("bad");
+  bad.state_units.pop_back();
+  EXPECT_THROW(file.StartTimeHistory(bad), std::invalid_argument);
+}
+
+TEST(ResultFile, RejectsInconsistentArguments) {
+  ResultFile dut(TestPath("invalid"), UnitSystem{});
+  VelocityRootLocus locus = sample::MakeLocus();
+  locus.branch_names.pop_back();
+  EXPECT_THROW(dut.WriteRootLocus(locus), std::invalid_argument);
+  RogerFit roger = sample::MakeRoger();
+  roger.coefficients[2].resize(3, 3);
+  EXPECT_THROW(dut.WriteFit("bad", roger, sample::MakeTable()), std::invalid_argument);
+  EXPECT_THROW(dut.WriteFit("a/b", sample::MakeRoger(), sample::MakeTable()),
+               std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace adam
