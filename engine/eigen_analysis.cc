@@ -1,0 +1,118 @@
+#include "engine/eigen_analysis.h"
+
+#include <cstddef>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "engine/errors.h"
+
+// LAPACK's real nonsymmetric eigensolver (Fortran calling convention; the trailing hidden
+// arguments are the lengths of the two character arguments).
+extern "C" void dgeev_(const char* jobvl, const char* jobvr, const int* n, double* a,
+                       const int* lda, double* wr, double* wi, double* vl, const int* ldvl,
+                       double* vr, const int* ldvr, double* work, const int* lwork, int* info,
+                       std::size_t jobvl_len, std::size_t jobvr_len);
+
+namespace adam {
+namespace {
+
+void CheckInput(const Eigen::MatrixXd& a) {
+  if (a.rows() != a.cols()) {
+    std::ostringstream msg;
+    msg << "ComputeEigenDecomposition: matrix is " << a.rows() << "x" << a.cols()
+        << ", expected a square matrix";
+    throw std::invalid_argument(msg.str());
+  }
+  if (!a.allFinite()) {
+    throw NumericalError("eigen analysis: matrix has a non-finite entry (NaN or Inf)");
+  }
+}
+
+void ThrowNotConverged(int info, Eigen::Index n) {
+  std::ostringstream msg;
+  msg << "eigen analysis: QR iteration did not converge (LAPACK dgeev info " << info << ", "
+      << n << " states)";
+  throw NumericalError(msg.str());
+}
+
+// Runs dgeev on a copy of a; vr receives LAPACK's packed real eigenvector layout when wanted.
+void RunDgeev(const Eigen::MatrixXd& a, bool want_vectors, Eigen::VectorXd* wr,
+              Eigen::VectorXd* wi, Eigen::MatrixXd* vr) {
+  const int n = static_cast<int>(a.rows());
+  Eigen::MatrixXd work_matrix = a;
+  wr->resize(n);
+  wi->resize(n);
+  const char jobvl = 'N', jobvr = want_vectors ? 'V' : 'N';
+  const int ldvr = want_vectors ? n : 1, one = 1;
+  vr->resize(ldvr, want_vectors ? n : 1);
+  double dummy_vl = 0.0, work_size = 0.0;
+  int lwork = -1, info = 0;
+  const int lda = n > 0 ? n : 1;
+  dgeev_(&jobvl, &jobvr, &n, work_matrix.data(), &lda, wr->data(), wi->data(), &dummy_vl, &one,
+         vr->data(), &ldvr, &work_size, &lwork, &info, 1, 1);
+  lwork = static_cast<int>(work_size);
+  std::vector<double> work(static_cast<std::size_t>(lwork > 1 ? lwork : 1));
+  dgeev_(&jobvl, &jobvr, &n, work_matrix.data(), &lda, wr->data(), wi->data(), &dummy_vl, &one,
+         vr->data(), &ldvr, work.data(), &lwork, &info, 1, 1);
+  if (info != 0) ThrowNotConverged(info, n);
+}
+
+EigenDecomposition DecomposeWithLapack(const Eigen::MatrixXd& a) {
+  Eigen::VectorXd wr, wi;
+  Eigen::MatrixXd vr;
+  RunDgeev(a, true, &wr, &wi, &vr);
+  const Eigen::Index n = a.rows();
+  EigenDecomposition result;
+  result.values.resize(n);
+  result.vectors.resize(n, n);
+  for (Eigen::Index j = 0; j < n; ++j) {
+    result.values(j) = {wr(j), wi(j)};
+    if (wi(j) == 0.0) {
+      result.vectors.col(j) = vr.col(j).cast<std::complex<double>>();
+    } else if (wi(j) > 0.0) {
+      // dgeev stores a pair as (Re v, Im v) in columns j and j+1.
+      result.vectors.col(j).real() = vr.col(j);
+      result.vectors.col(j).imag() = vr.col(j + 1);
+    } else {
+      result.vectors.col(j) = result.vectors.col(j - 1).conjugate();
+    }
+  }
+  return result;
+}
+
+EigenDecomposition DecomposeWithEigen(const Eigen::MatrixXd& a) {
+  Eigen::EigenSolver<Eigen::MatrixXd> solver(a, true);
+  if (solver.info() != Eigen::Success) ThrowNotConverged(static_cast<int>(solver.info()), a.rows());
+  return {solver.eigenvalues(), solver.eigenvectors()};
+}
+
+}  // namespace
+
+EigenDecomposition ComputeEigenDecomposition(const Eigen::MatrixXd& a, EigenBackend backend) {
+  CheckInput(a);
+  EigenDecomposition result =
+      backend == EigenBackend::kLapack ? DecomposeWithLapack(a) : DecomposeWithEigen(a);
+  for (Eigen::Index j = 0; j < result.vectors.cols(); ++j) result.vectors.col(j).normalize();
+  return result;
+}
+
+Eigen::VectorXcd ComputeEigenvalues(const Eigen::MatrixXd& a, EigenBackend backend) {
+  CheckInput(a);
+  if (backend == EigenBackend::kEigen) {
+    Eigen::EigenSolver<Eigen::MatrixXd> solver(a, false);
+    if (solver.info() != Eigen::Success) {
+      ThrowNotConverged(static_cast<int>(solver.info()), a.rows());
+    }
+    return solver.eigenvalues();
+  }
+  Eigen::VectorXd wr, wi;
+  Eigen::MatrixXd vr;
+  RunDgeev(a, false, &wr, &wi, &vr);
+  Eigen::VectorXcd values(a.rows());
+  for (Eigen::Index j = 0; j < a.rows(); ++j) values(j) = {wr(j), wi(j)};
+  return values;
+}
+
+}  // namespace adam

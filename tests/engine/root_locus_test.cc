@@ -1,0 +1,154 @@
+#include "engine/root_locus.h"
+
+#include <cmath>
+#include <stdexcept>
+
+#include <gtest/gtest.h>
+
+namespace adam {
+namespace {
+
+constexpr double kCrossingTolerance = 1e-9;  // the option's default, relative on P
+// Eigenvalues of the small test matrices are accurate to a few eps times their norm.
+constexpr double kEigenTolerance = 1e-12;
+
+std::vector<double> Grid(double first, double last, int count) {
+  std::vector<double> grid(count);
+  for (int i = 0; i < count; ++i) grid[i] = first + (last - first) * i / (count - 1);
+  return grid;
+}
+
+// Real 2x2 block with eigenvalues sigma +- i omega.
+Eigen::Matrix2d Oscillator(double sigma, double omega) {
+  return (Eigen::Matrix2d() << sigma, omega, -omega, sigma).finished();
+}
+
+TEST(TrackRootLocus, DampedOscillatorFluttersWhereDampingVanishes) {
+  // s^2 + (1 - P) s + 4 = 0: Re(s) = (P - 1) / 2 crosses 0 at P = 1 with s = 2i.
+  auto matrix = [](double p) {
+    return (Eigen::MatrixXd(2, 2) << 0.0, 1.0, -4.0, p - 1.0).finished();
+  };
+  const RootLocus dut = TrackRootLocus(matrix, Grid(0.0, 2.3, 11));
+  ASSERT_EQ(dut.crossings.size(), 1u);  // the Im < 0 member is not reported again
+  const RootCrossing& crossing = dut.crossings[0];
+  EXPECT_EQ(crossing.type, RootCrossing::Type::kOscillatory);
+  EXPECT_TRUE(crossing.destabilizing);
+  EXPECT_NEAR(crossing.parameter, 1.0, kCrossingTolerance);
+  EXPECT_NEAR(crossing.eigenvalue.imag(), 2.0, 1e-8);
+  EXPECT_GT(crossing.eigenvalue.imag(), 0.0);
+  EXPECT_EQ(dut.eigenvalues.rows(), 2);
+  EXPECT_EQ(dut.eigenvalues.cols(), 11);
+}
+
+TEST(TrackRootLocus, RealRootThroughZeroIsDivergenceAfterCoalescence) {
+  // s^2 + s + (3 - P) = 0: the pair meets on the real axis at P = 2.75 (on the grid, where the
+  // matrix is defective) and one real root passes through s = 0 at P = 3.
+  auto matrix = [](double p) {
+    return (Eigen::MatrixXd(2, 2) << 0.0, 1.0, p - 3.0, -1.0).finished();
+  };
+  const RootLocus dut = TrackRootLocus(matrix, Grid(0.0, 5.0, 21));
+  ASSERT_EQ(dut.crossings.size(), 1u);
+  EXPECT_EQ(dut.crossings[0].type, RootCrossing::Type::kReal);
+  EXPECT_TRUE(dut.crossings[0].destabilizing);
+  EXPECT_NEAR(dut.crossings[0].parameter, 3.0, 3.0 * kCrossingTolerance);
+  EXPECT_NEAR(std::abs(dut.crossings[0].eigenvalue), 0.0, 1e-8);
+  // After the split the two branches hold the two real roots (-1 +- sqrt(1 + 4(P - 3))) / 2.
+  const double p = 5.0, root = std::sqrt(1.0 + 4.0 * (p - 3.0));
+  const Eigen::VectorXcd last = dut.eigenvalues.col(20);
+  EXPECT_NEAR(std::max(last(0).real(), last(1).real()), (-1.0 + root) / 2, kEigenTolerance);
+  EXPECT_NEAR(std::min(last(0).real(), last(1).real()), (-1.0 - root) / 2, kEigenTolerance);
+}
+
+TEST(TrackRootLocus, BranchesThatCrossInThePlaneKeepTheirIdentity) {
+  // Two decoupled oscillators whose upper roots meet at -0.1 + 2i at P = 1 (a grid point) and
+  // part again; sorting by frequency would swap them there.
+  auto lambda_a = [](double p) { return std::complex<double>(-0.1 + 0.05 * (p - 1.0), 1.0 + p); };
+  auto lambda_b = [](double p) { return std::complex<double>(-0.1 - 0.05 * (p - 1.0), 3.0 - p); };
+  auto matrix = [&](double p) {
+    Eigen::MatrixXd a = Eigen::MatrixXd::Zero(4, 4);
+    a.block<2, 2>(0, 0) = Oscillator(lambda_a(p).real(), lambda_a(p).imag());
+    a.block<2, 2>(2, 2) = Oscillator(lambda_b(p).real(), lambda_b(p).imag());
+    return a;
+  };
+  const std::vector<double> grid = Grid(0.0, 4.0, 9);
+  const RootLocus dut = TrackRootLocus(matrix, grid);
+  int branch_a = -1, branch_b = -1;
+  for (int b = 0; b < 4; ++b) {
+    if (std::abs(dut.eigenvalues(b, 0) - lambda_a(0.0)) < kEigenTolerance) branch_a = b;
+    if (std::abs(dut.eigenvalues(b, 0) - lambda_b(0.0)) < kEigenTolerance) branch_b = b;
+  }
+  ASSERT_GE(branch_a, 0);
+  ASSERT_GE(branch_b, 0);
+  for (std::size_t i = 0; i < grid.size(); ++i) {
+    EXPECT_NEAR(std::abs(dut.eigenvalues(branch_a, i) - lambda_a(grid[i])), 0.0, kEigenTolerance)
+        << "P = " << grid[i];
+    EXPECT_NEAR(std::abs(dut.eigenvalues(branch_b, i) - lambda_b(grid[i])), 0.0, kEigenTolerance)
+        << "P = " << grid[i];
+  }
+  // Oscillator a alone goes unstable, at P = 3 with s = 4i, and the crossing says so.
+  ASSERT_EQ(dut.crossings.size(), 1u);
+  EXPECT_EQ(dut.crossings[0].branch, branch_a);
+  EXPECT_NEAR(dut.crossings[0].parameter, 3.0, 3.0 * kCrossingTolerance);
+  EXPECT_NEAR(dut.crossings[0].eigenvalue.imag(), 4.0, 1e-8);
+}
+
+TEST(TrackRootLocus, StabilizingCrossingHasThatDirection) {
+  auto matrix = [](double p) { return Eigen::MatrixXd(Oscillator(1.0 - p * p, 3.0)); };
+  const RootLocus dut = TrackRootLocus(matrix, Grid(0.5, 1.7, 5));
+  ASSERT_EQ(dut.crossings.size(), 1u);
+  EXPECT_FALSE(dut.crossings[0].destabilizing);
+  EXPECT_NEAR(dut.crossings[0].parameter, 1.0, kCrossingTolerance);
+}
+
+TEST(TrackRootLocus, DiscreteBoundaryIsTheUnitCircle) {
+  // z = (0.5 + 0.25 P) e^{+-0.7i} leaves the unit disk at P = 2 (oscillatory);
+  // z = -0.4 - 0.3 P leaves it through z = -1 at P = 2 (real).
+  auto matrix = [](double p) {
+    Eigen::MatrixXd a = Eigen::MatrixXd::Zero(3, 3);
+    const double r = 0.5 + 0.25 * p;
+    a.block<2, 2>(0, 0) = Oscillator(r * std::cos(0.7), r * std::sin(0.7));
+    a(2, 2) = -0.4 - 0.3 * p;
+    return a;
+  };
+  RootLocusOptions options;
+  options.boundary = StabilityBoundary::kDiscrete;
+  const RootLocus dut = TrackRootLocus(matrix, Grid(0.0, 3.0, 7), options);
+  ASSERT_EQ(dut.crossings.size(), 2u);
+  int oscillatory = 0, real = 0;
+  for (const RootCrossing& c : dut.crossings) {
+    EXPECT_NEAR(c.parameter, 2.0, 2.0 * kCrossingTolerance);
+    EXPECT_NEAR(std::abs(c.eigenvalue), 1.0, 1e-9);
+    EXPECT_TRUE(c.destabilizing);
+    if (c.type == RootCrossing::Type::kOscillatory) {
+      ++oscillatory;
+      EXPECT_NEAR(std::arg(c.eigenvalue), 0.7, 1e-12);
+    } else {
+      ++real;
+      EXPECT_NEAR(c.eigenvalue.real(), -1.0, 1e-9);
+    }
+  }
+  EXPECT_EQ(oscillatory, 1);
+  EXPECT_EQ(real, 1);
+}
+
+TEST(TrackRootLocus, RootOnTheBoundaryIsNotACrossing) {
+  // A rigid-body root s = 0 whatever P, beside a stable oscillator: round-off around Re = 0
+  // must not be reported.
+  auto matrix = [](double p) {
+    Eigen::MatrixXd a = Eigen::MatrixXd::Zero(3, 3);
+    a.block<2, 2>(0, 0) = Oscillator(-0.2, 1.0 + p);
+    a(2, 0) = 1e-3 * p;  // couples, so round-off leaks into the zero root
+    return a;
+  };
+  EXPECT_TRUE(TrackRootLocus(matrix, Grid(0.0, 1.0, 20)).crossings.empty());
+}
+
+TEST(TrackRootLocus, RejectsBadGridAndChangingSize) {
+  auto matrix = [](double p) { return Eigen::MatrixXd::Identity(p < 0.5 ? 2 : 3, p < 0.5 ? 2 : 3); };
+  EXPECT_THROW(TrackRootLocus(matrix, {}), std::invalid_argument);
+  EXPECT_THROW(TrackRootLocus(matrix, {0.0, 0.2, 0.2}), std::invalid_argument);
+  EXPECT_THROW(TrackRootLocus(matrix, {0.0, 1.0}), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace adam
