@@ -18,3 +18,31 @@ adam_layer_tests(models adam_models)
 adam_layer_tests(inputs adam_inputs hdf5::hdf5)
 adam_layer_tests(outputs adam_outputs hdf5::hdf5)
 adam_layer_tests(tools adam_inputs adam_outputs)
+
+# The result file read back with h5py and the JSON table with Python's json module, as users
+# read them: a writer executable (fixture) and tests/outputs/read_h5.py.
+add_executable(outputs_write_sample_result outputs/write_sample_result.cc)
+target_link_libraries(outputs_write_sample_result PRIVATE adam_outputs)
+# The first python3 with h5py and numpy (a pyenv python3 on PATH may lack Debian's h5py).
+find_program(ADAM_PATH_PYTHON3 python3)
+set(ADAM_H5PY_PYTHON python3)
+foreach(candidate IN ITEMS ${ADAM_PATH_PYTHON3} /usr/bin/python3)
+  execute_process(COMMAND ${candidate} -c "import h5py, numpy" RESULT_VARIABLE h5py_status
+                  OUTPUT_QUIET ERROR_QUIET)
+  if(h5py_status EQUAL 0)
+    set(ADAM_H5PY_PYTHON ${candidate})
+    break()
+  endif()
+endforeach()
+set(ADAM_SAMPLE_H5 ${CMAKE_CURRENT_BINARY_DIR}/outputs_sample.h5)
+set(ADAM_SAMPLE_JSON ${CMAKE_CURRENT_BINARY_DIR}/outputs_sample.json)
+add_test(NAME outputs_write_sample_result
+         COMMAND outputs_write_sample_result ${ADAM_SAMPLE_H5} ${ADAM_SAMPLE_JSON})
+add_test(NAME outputs_read_h5 COMMAND ${ADAM_H5PY_PYTHON}
+         ${CMAKE_CURRENT_SOURCE_DIR}/outputs/read_h5.py ${ADAM_SAMPLE_H5} ${ADAM_SAMPLE_JSON})
+add_test(NAME outputs_plot_results COMMAND ${ADAM_H5PY_PYTHON}
+         ${PROJECT_SOURCE_DIR}/tools/plot_results.py ${ADAM_SAMPLE_H5}
+         --out ${CMAKE_CURRENT_BINARY_DIR}/outputs_plots --element 1 2)
+set_tests_properties(outputs_write_sample_result PROPERTIES FIXTURES_SETUP outputs_sample)
+set_tests_properties(outputs_read_h5 outputs_plot_results PROPERTIES
+                     FIXTURES_REQUIRED outputs_sample)
