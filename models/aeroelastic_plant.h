@@ -31,6 +31,9 @@ struct UnitSystem {
 
 struct ModalStructure {
   std::vector<std::string> coordinates;       // names of q (n_s)
+  // Unit of each coordinate ("1" for h/b or a modal amplitude, "rad" for a rotation); empty
+  // means every coordinate is dimensionless.
+  std::vector<std::string> coordinate_units;
   Eigen::MatrixXd mass, damping, stiffness;   // M_ss, C_ss, K_ss (n_s x n_s)
   // Structural damping g per coordinate (empty = none). The time domain cannot carry the
   // hysteretic form i g K, so both the state space and p-k use the equivalent viscous damping
@@ -41,6 +44,9 @@ struct ModalStructure {
 
   int num_structural() const { return static_cast<int>(coordinates.size()); }
   int num_controls() const { return static_cast<int>(control_surfaces.size()); }
+  std::string coordinate_unit(int i) const {
+    return coordinate_units.empty() ? "1" : coordinate_units[i];
+  }
   // C_ss plus the equivalent viscous form of the structural damping g.
   Eigen::MatrixXd TotalDamping() const;
 };

@@ -209,6 +209,8 @@ AeroelasticPlant MakeTypicalSection(const TypicalSectionParameters& parameters,
   plant.name = DescribeSection(s);
   plant.structure.coordinates = {"h/b", "alpha"};
   if (s.with_flap) plant.structure.coordinates.push_back("beta");
+  plant.structure.coordinate_units = {"1", "rad"};
+  if (s.with_flap) plant.structure.coordinate_units.push_back("rad");
   plant.structure.mass = StructuralMass(s, m);
   plant.structure.damping = Eigen::MatrixXd::Zero(n, n);
   plant.structure.stiffness = StructuralStiffness(s, m);
