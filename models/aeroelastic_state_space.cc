@@ -1,0 +1,254 @@
+#include "models/aeroelastic_state_space.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+#include <variant>
+#include <vector>
+
+#include "engine/errors.h"
+
+namespace adam {
+namespace {
+
+// Below this reciprocal condition number a solve with the leading matrix keeps fewer than
+// about 4 of 16 digits: the state space would be noise, so it is refused.
+constexpr double kSingularRcond = 1e-12;
+
+using Matrix = Eigen::MatrixXd;
+
+void CheckCondition(const FlightCondition& condition, const char* who) {
+  if (condition.velocity > 0.0 && condition.density >= 0.0 && std::isfinite(condition.velocity) &&
+      std::isfinite(condition.density)) {
+    return;
+  }
+  std::ostringstream msg;
+  msg << who << ": flight condition needs velocity > 0 and density >= 0; found V = "
+      << condition.velocity << ", rho = " << condition.density;
+  throw std::invalid_argument(msg.str());
+}
+
+void CheckCoefficient(const Matrix& coefficient, int n_s, int n_c, const char* who,
+                      const std::string& name) {
+  if (coefficient.rows() == n_s && coefficient.cols() == n_s + n_c) return;
+  std::ostringstream msg;
+  msg << who << ": " << name << " is " << coefficient.rows() << "x" << coefficient.cols()
+      << ", expected " << n_s << "x" << n_s + n_c << " (" << n_s << " coordinates, " << n_c
+      << " control surfaces)";
+  throw std::invalid_argument(msg.str());
+}
+
+// The structure's control-surface coupling matrix, or zeros when the deck gave none.
+Matrix CouplingOrZero(const Matrix& coupling, int n_s, int n_c, const char* name) {
+  if (coupling.size() == 0) return Matrix::Zero(n_s, n_c);
+  if (coupling.rows() == n_s && coupling.cols() == n_c) return coupling;
+  std::ostringstream msg;
+  msg << "ModalStructure: " << name << " is " << coupling.rows() << "x" << coupling.cols()
+      << ", expected " << n_s << "x" << n_c;
+  throw std::invalid_argument(msg.str());
+}
+
+Eigen::PartialPivLU<Matrix> FactorLeadingMatrix(const Matrix& leading, const std::string& what,
+                                                const FlightCondition& condition) {
+  Eigen::PartialPivLU<Matrix> lu(leading);
+  const double rcond = leading.allFinite() ? lu.rcond() : 0.0;
+  if (!(rcond >= kSingularRcond)) {
+    std::ostringstream msg;
+    msg << what << " is singular (rcond " << rcond << ") at V = " << condition.velocity
+        << ", rho = " << condition.density;
+    throw NumericalError(msg.str());
+  }
+  return lu;
+}
+
+std::vector<std::string> Prefixed(const std::string& prefix, const std::vector<std::string>& names) {
+  std::vector<std::string> result;
+  for (const std::string& name : names) result.push_back(prefix + ":" + name);
+  return result;
+}
+
+void Append(std::vector<std::string>* names, const std::vector<std::string>& more) {
+  names->insert(names->end(), more.begin(), more.end());
+}
+
+std::vector<std::string> DerivativeNames(const std::string& base, int max_order,
+                                         const std::vector<std::string>& names) {
+  std::vector<std::string> result;
+  for (int order = 0; order <= max_order; ++order) {
+    Append(&result, Prefixed(DerivativeName(base, order), names));
+  }
+  return result;
+}
+
+// y = [q; q'; q''] where q and q' are states 0..2n_s-1 and q'' = accel_a x + accel_b u.
+void SetDisplacementVelocityAccelerationOutputs(int n_s, const Matrix& accel_a,
+                                                const Matrix& accel_b,
+                                                const std::vector<std::string>& coordinates,
+                                                StateSpace* ss) {
+  const int n = ss->num_states(), m = ss->num_inputs();
+  ss->C = Matrix::Zero(3 * n_s, n);
+  ss->D = Matrix::Zero(3 * n_s, m);
+  ss->C.topLeftCorner(2 * n_s, 2 * n_s).setIdentity();
+  ss->C.bottomRows(n_s) = accel_a;
+  ss->D.bottomRows(n_s) = accel_b;
+  ss->output_names = DerivativeNames("q", 2, coordinates);
+}
+
+}  // namespace
+
+std::string DerivativeName(const std::string& base, int order) {
+  switch (order) {
+    case 0: return base;
+    case 1: return base + "dot";
+    case 2: return base + "ddot";
+    default: return base + "(" + std::to_string(order) + ")";
+  }
+}
+
+StateSpace BuildRogerStateSpace(const ModalStructure& structure, const AeroReference& reference,
+                                const RogerFit& fit, const FlightCondition& condition) {
+  const char* kWho = "Roger state space";
+  CheckCondition(condition, kWho);
+  const int n_s = structure.num_structural(), n_c = structure.num_controls();
+  const int n_lags = static_cast<int>(fit.lags.size());
+  if (static_cast<int>(fit.coefficients.size()) != n_lags + 3) {
+    std::ostringstream msg;
+    msg << kWho << ": " << fit.coefficients.size() << " coefficient matrices for " << n_lags
+        << " lags, expected " << n_lags + 3;
+    throw std::invalid_argument(msg.str());
+  }
+  for (std::size_t j = 0; j < fit.coefficients.size(); ++j) {
+    CheckCoefficient(fit.coefficients[j], n_s, n_c, kWho, "A" + std::to_string(j));
+  }
+  const double qa = condition.dynamic_pressure() * reference.reference_area;
+  const double b_over_v = reference.semichord / condition.velocity;
+  auto aero_s = [&](int j) { return fit.coefficients[j].leftCols(n_s); };
+  auto aero_c = [&](int j) { return fit.coefficients[j].rightCols(n_c); };
+
+  const Matrix mass_ae = structure.mass - qa * b_over_v * b_over_v * aero_s(2);
+  const Eigen::PartialPivLU<Matrix> mass_lu = FactorLeadingMatrix(
+      mass_ae, "Roger state space: mass matrix M - q_dyn A_ref (b/V)^2 A2", condition);
+  const Matrix damping_ae = structure.TotalDamping() - qa * b_over_v * aero_s(1);
+  const Matrix stiffness_ae = structure.stiffness - qa * aero_s(0);
+
+  const int n = 2 * n_s + n_lags * (n_s + n_c), lag_s0 = 2 * n_s, lag_c0 = lag_s0 + n_lags * n_s;
+  // Force on the structure per state and per input, before M_ae^-1.
+  Matrix force_x = Matrix::Zero(n_s, n), force_u = Matrix::Zero(n_s, 3 * n_c);
+  force_x.leftCols(n_s) = -stiffness_ae;
+  force_x.middleCols(n_s, n_s) = -damping_ae;
+  StateSpace ss;
+  ss.A = Matrix::Zero(n, n);
+  ss.B = Matrix::Zero(n, 3 * n_c);
+  ss.A.block(0, n_s, n_s, n_s).setIdentity();
+  for (int j = 0; j < n_lags; ++j) {
+    const double rate = fit.lags[j] / b_over_v;
+    const int rs = lag_s0 + j * n_s, rc = lag_c0 + j * n_c;
+    force_x.middleCols(rs, n_s) = qa * Matrix::Identity(n_s, n_s);
+    force_x.middleCols(rc, n_c) = qa * aero_c(j + 3);
+    ss.A.block(rs, n_s, n_s, n_s) = aero_s(j + 3);
+    ss.A.block(rs, rs, n_s, n_s) = -rate * Matrix::Identity(n_s, n_s);
+    ss.A.block(rc, rc, n_c, n_c) = -rate * Matrix::Identity(n_c, n_c);
+    ss.B.block(rc, n_c, n_c, n_c).setIdentity();
+  }
+  force_u.leftCols(n_c) = qa * aero_c(0) - CouplingOrZero(structure.stiffness_sc, n_s, n_c, "K_sc");
+  force_u.middleCols(n_c, n_c) =
+      qa * b_over_v * aero_c(1) - CouplingOrZero(structure.damping_sc, n_s, n_c, "C_sc");
+  force_u.rightCols(n_c) = qa * b_over_v * b_over_v * aero_c(2) -
+                           CouplingOrZero(structure.mass_sc, n_s, n_c, "M_sc");
+  const Matrix accel_a = mass_lu.solve(force_x), accel_b = mass_lu.solve(force_u);
+  ss.A.middleRows(n_s, n_s) = accel_a;
+  ss.B.middleRows(n_s, n_s) = accel_b;
+
+  ss.state_names = DerivativeNames("q", 1, structure.coordinates);
+  for (int j = 0; j < n_lags; ++j) {
+    Append(&ss.state_names, Prefixed("lag" + std::to_string(j + 1), structure.coordinates));
+  }
+  for (int j = 0; j < n_lags; ++j) {
+    Append(&ss.state_names, Prefixed("lag" + std::to_string(j + 1), structure.control_surfaces));
+  }
+  ss.input_names = DerivativeNames("d", 2, structure.control_surfaces);
+  SetDisplacementVelocityAccelerationOutputs(n_s, accel_a, accel_b, structure.coordinates, &ss);
+  ss.CheckConsistent();
+  return ss;
+}
+
+StateSpace BuildPadeStateSpace(const ModalStructure& structure, const AeroReference& reference,
+                               const PadeFit& fit, const FlightCondition& condition) {
+  const char* kWho = "Pade state space";
+  CheckCondition(condition, kWho);
+  const int n_s = structure.num_structural(), n_c = structure.num_controls();
+  const int n_num = fit.numerator_order, n_den = fit.denominator_order;
+  if (static_cast<int>(fit.numerator.size()) != n_num + 1 || fit.denominator.size() != n_den + 1) {
+    std::ostringstream msg;
+    msg << kWho << ": orders N" << n_num << "/D" << n_den << " but " << fit.numerator.size()
+        << " numerator matrices and " << fit.denominator.size() << " denominator coefficients";
+    throw std::invalid_argument(msg.str());
+  }
+  for (int m = 0; m <= n_num; ++m) {
+    CheckCoefficient(fit.numerator[m], n_s, n_c, kWho, "N" + std::to_string(m));
+  }
+  const double qa = condition.dynamic_pressure() * reference.reference_area;
+  const double b_over_v = reference.semichord / condition.velocity;
+  const int degree = std::max(n_den + 2, n_num);
+  // D_m = d_m (b/V)^m (zero outside 0..n_den) and (b/V)^m.
+  auto scaled_denominator = [&](int m) {
+    return m < 0 || m > n_den ? 0.0 : fit.denominator(m) * std::pow(b_over_v, m);
+  };
+  const Matrix damping = structure.TotalDamping();
+  const Matrix mass_sc = CouplingOrZero(structure.mass_sc, n_s, n_c, "M_sc");
+  const Matrix damping_sc = CouplingOrZero(structure.damping_sc, n_s, n_c, "C_sc");
+  const Matrix stiffness_sc = CouplingOrZero(structure.stiffness_sc, n_s, n_c, "K_sc");
+  std::vector<Matrix> left(degree + 1), right(degree + 1);
+  for (int m = 0; m <= degree; ++m) {
+    const double d2 = scaled_denominator(m - 2), d1 = scaled_denominator(m - 1),
+                 d0 = scaled_denominator(m);
+    left[m] = d2 * structure.mass + d1 * damping + d0 * structure.stiffness;
+    right[m] = -(d2 * mass_sc + d1 * damping_sc + d0 * stiffness_sc);
+    if (m <= n_num) {
+      const double scale = qa * std::pow(b_over_v, m);
+      left[m] -= scale * fit.numerator[m].leftCols(n_s);
+      right[m] += scale * fit.numerator[m].rightCols(n_c);
+    }
+  }
+  const Eigen::PartialPivLU<Matrix> leading_lu = FactorLeadingMatrix(
+      left[degree], "Pade state space: leading matrix P" + std::to_string(degree) +
+                        " of the polynomial equation",
+      condition);
+  int input_degree = 0;
+  for (int m = 0; m <= degree; ++m) {
+    if (right[m].size() > 0 && right[m].cwiseAbs().maxCoeff() > 0.0) input_degree = m;
+  }
+
+  const int n = degree * n_s, n_u = (input_degree + 1) * n_c;
+  StateSpace ss;
+  ss.A = Matrix::Zero(n, n);
+  ss.B = Matrix::Zero(n, n_u);
+  for (int i = 0; i + 1 < degree; ++i) ss.A.block(i * n_s, (i + 1) * n_s, n_s, n_s).setIdentity();
+  for (int m = 0; m < degree; ++m) {
+    ss.A.block((degree - 1) * n_s, m * n_s, n_s, n_s) = -leading_lu.solve(left[m]);
+  }
+  for (int m = 0; m <= input_degree; ++m) {
+    ss.B.block((degree - 1) * n_s, m * n_c, n_s, n_c) = leading_lu.solve(right[m]);
+  }
+  ss.state_names = DerivativeNames("q", degree - 1, structure.coordinates);
+  ss.input_names = DerivativeNames("d", input_degree, structure.control_surfaces);
+  // q'' = d(q')/dt: a state when the companion form has three or more blocks, else the last
+  // block row; the second block row of A and B says which in both cases.
+  SetDisplacementVelocityAccelerationOutputs(n_s, ss.A.middleRows(n_s, n_s),
+                                             ss.B.middleRows(n_s, n_s), structure.coordinates,
+                                             &ss);
+  ss.CheckConsistent();
+  return ss;
+}
+
+StateSpace BuildAeroelasticStateSpace(const ModalStructure& structure,
+                                      const AeroReference& reference, const AeroFit& fit,
+                                      const FlightCondition& condition) {
+  if (const auto* roger = std::get_if<RogerFit>(&fit)) {
+    return BuildRogerStateSpace(structure, reference, *roger, condition);
+  }
+  return BuildPadeStateSpace(structure, reference, std::get<PadeFit>(fit), condition);
+}
+
+}  // namespace adam

@@ -1,0 +1,183 @@
+#include "models/velocity_root_locus.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <sstream>
+#include <stdexcept>
+
+#include "engine/eigen_analysis.h"
+#include "engine/linear_assignment.h"
+#include "engine/root_locus.h"
+#include "models/aeroelastic_state_space.h"
+#include "models/in_vacuo_modes.h"
+
+namespace adam {
+namespace {
+
+// Branches whose values agree with the conjugate of another's to this relative accuracy at
+// every velocity are the lower half of a pair (LAPACK returns pairs as exact conjugates).
+constexpr double kMirrorTolerance = 1e-8;
+
+// The 2 n_s roots of M s^2 + C s + K = 0 (the V -> 0 limit of the structural branches).
+Eigen::VectorXcd StructuralRoots(const ModalStructure& structure) {
+  const int n = structure.num_structural();
+  const Eigen::PartialPivLU<Eigen::MatrixXd> mass_lu(structure.mass);
+  Eigen::MatrixXd a = Eigen::MatrixXd::Zero(2 * n, 2 * n);
+  a.topRightCorner(n, n).setIdentity();
+  a.bottomLeftCorner(n, n) = -mass_lu.solve(structure.stiffness);
+  a.bottomRightCorner(n, n) = -mass_lu.solve(structure.TotalDamping());
+  return ComputeEigenvalues(a);
+}
+
+std::vector<bool> MatchStructuralBranches(const Eigen::VectorXcd& structural_roots,
+                                          const Eigen::VectorXcd& initial) {
+  const Eigen::Index n_roots = structural_roots.size(), n_branches = initial.size();
+  const double floor = 1e-12 * (initial.cwiseAbs().maxCoeff() + 1e-300);
+  Eigen::MatrixXd cost(n_roots, n_branches);
+  for (Eigen::Index r = 0; r < n_roots; ++r) {
+    for (Eigen::Index b = 0; b < n_branches; ++b) {
+      cost(r, b) = std::abs(initial(b) - structural_roots(r)) /
+                   (std::abs(initial(b)) + std::abs(structural_roots(r)) + floor);
+    }
+  }
+  std::vector<bool> structural(n_branches, false);
+  for (int b : SolveLinearAssignment(cost)) structural[b] = true;
+  return structural;
+}
+
+std::vector<std::string> NameBranches(const RootLocus& locus, const AeroelasticPlant& plant) {
+  const int n_s = plant.structure.num_structural();
+  const InVacuoModes modes = ComputeInVacuoModes(plant.structure, plant.units);
+  const Eigen::VectorXcd initial = locus.eigenvalues.col(0);
+  const std::vector<bool> structural =
+      MatchStructuralBranches(StructuralRoots(plant.structure), initial);
+  std::vector<std::string> names(initial.size());
+  std::vector<int> lag_branches;
+  for (Eigen::Index b = 0; b < initial.size(); ++b) {
+    if (structural[b]) {
+      names[b] = modes.names[modes.DominantMode(locus.initial_eigenvectors.col(b).head(n_s))];
+    } else {
+      lag_branches.push_back(static_cast<int>(b));
+    }
+  }
+  std::stable_sort(lag_branches.begin(), lag_branches.end(), [&initial](int x, int y) {
+    return std::abs(initial(x)) < std::abs(initial(y));
+  });
+  for (std::size_t i = 0; i < lag_branches.size(); ++i) {
+    names[lag_branches[i]] = "lag " + std::to_string(i + 1);
+  }
+  return names;
+}
+
+bool MirrorsEverywhere(const Eigen::MatrixXcd& eigenvalues, Eigen::Index b, Eigen::Index c) {
+  for (Eigen::Index v = 0; v < eigenvalues.cols(); ++v) {
+    const std::complex<double> x = eigenvalues(b, v), y = std::conj(eigenvalues(c, v));
+    if (std::abs(x - y) > kMirrorTolerance * (std::abs(x) + std::abs(y)) || x.imag() > 0.0) {
+      return false;
+    }
+  }
+  return true;
+}
+
+// Marks the Im < 0 member of each pair that stays a pair; renames those that split.
+std::vector<bool> KeepOneMemberOfEachPair(const Eigen::MatrixXcd& eigenvalues,
+                                          std::vector<std::string>* names) {
+  const Eigen::Index n = eigenvalues.rows();
+  std::vector<bool> keep(n, true);
+  for (Eigen::Index b = 0; b < n; ++b) {
+    const std::complex<double> value = eigenvalues(b, 0);
+    if (value.imag() >= 0.0) continue;
+    Eigen::Index partner = -1;
+    double nearest = std::numeric_limits<double>::infinity();
+    for (Eigen::Index c = 0; c < n; ++c) {
+      const double distance = std::abs(eigenvalues(c, 0) - std::conj(value));
+      if (c != b && eigenvalues(c, 0).imag() > 0.0 && distance < nearest) {
+        nearest = distance;
+        partner = c;
+      }
+    }
+    if (partner >= 0 && MirrorsEverywhere(eigenvalues, b, partner)) {
+      keep[b] = false;
+    } else if (partner >= 0) {
+      (*names)[b] = (*names)[partner] + " (conjugate)";
+    }
+  }
+  return keep;
+}
+
+Crossing ToCrossing(const RootCrossing& root, const std::string& mode, const std::string& fit,
+                    const std::string& fit_kind, double semichord) {
+  Crossing crossing;
+  const bool oscillatory = root.type == RootCrossing::Type::kOscillatory;
+  crossing.kind = oscillatory ? Crossing::Kind::kFlutter : Crossing::Kind::kDivergence;
+  crossing.method = "root-locus";
+  crossing.fit = fit;
+  crossing.fit_kind = fit_kind;
+  crossing.speed = root.parameter;
+  crossing.frequency_rad_s = oscillatory ? std::abs(root.eigenvalue.imag()) : 0.0;
+  crossing.reduced_frequency = semichord * crossing.frequency_rad_s / root.parameter;
+  crossing.mode = mode;
+  crossing.destabilizing = root.destabilizing;
+  crossing.eigenvalue = root.eigenvalue;
+  return crossing;
+}
+
+}  // namespace
+
+void CheckFlutterOptions(const FlutterOptions& options, const char* who) {
+  std::ostringstream msg;
+  if (!(options.density >= 0.0) || !std::isfinite(options.density)) {
+    msg << who << ": density must be finite and >= 0; found " << options.density;
+  } else if (options.velocities.empty()) {
+    msg << who << ": no velocities";
+  } else if (!(options.speed_tolerance > 0.0)) {
+    msg << who << ": speed_tolerance must be > 0; found " << options.speed_tolerance;
+  } else {
+    for (std::size_t i = 0; i < options.velocities.size(); ++i) {
+      const double v = options.velocities[i];
+      if (!(v > 0.0) || !std::isfinite(v) || (i > 0 && !(v > options.velocities[i - 1]))) {
+        msg << who << ": velocities must be finite, > 0 and increasing; velocity[" << i
+            << "] = " << v;
+        break;
+      }
+    }
+  }
+  if (!msg.str().empty()) throw std::invalid_argument(msg.str());
+}
+
+VelocityRootLocus ComputeVelocityRootLocus(const AeroelasticPlant& plant, const AeroFit& fit,
+                                           const FlutterOptions& options,
+                                           const std::string& fit_name) {
+  CheckFlutterOptions(options, "velocity root locus");
+  const ParameterizedMatrix matrix = [&](double velocity) {
+    return BuildAeroelasticStateSpace(plant.structure, plant.reference, fit,
+                                      {options.density, velocity})
+        .A;
+  };
+  RootLocusOptions locus_options;
+  locus_options.crossing_tolerance = options.speed_tolerance;
+  const RootLocus locus = TrackRootLocus(matrix, options.velocities, locus_options);
+
+  std::vector<std::string> names = NameBranches(locus, plant);
+  const std::vector<bool> keep = KeepOneMemberOfEachPair(locus.eigenvalues, &names);
+  VelocityRootLocus result;
+  result.fit = fit_name.empty() ? FitKindName(fit) : fit_name;
+  result.density = options.density;
+  result.velocities = options.velocities;
+  const Eigen::Index n_kept = std::count(keep.begin(), keep.end(), true);
+  result.eigenvalues.resize(n_kept, locus.eigenvalues.cols());
+  for (Eigen::Index b = 0, row = 0; b < locus.eigenvalues.rows(); ++b) {
+    if (!keep[b]) continue;
+    result.branch_names.push_back(names[b]);
+    result.eigenvalues.row(row++) = locus.eigenvalues.row(b);
+  }
+  for (const RootCrossing& root : locus.crossings) {
+    result.crossings.push_back(ToCrossing(root, names[root.branch], result.fit, FitKindName(fit),
+                                          plant.reference.semichord));
+  }
+  return result;
+}
+
+}  // namespace adam

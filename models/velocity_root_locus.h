@@ -1,0 +1,30 @@
+#pragma once
+// The velocity root locus of an aeroelastic state space (models/aeroelastic_state_space.h) at
+// fixed density, tracked by engine/root_locus.h, with its flutter and divergence crossings.
+//
+// Branch names: at the first velocity the branches are matched (optimal assignment on relative
+// eigenvalue distance) to the 2 n_s roots of the structure alone; the matched ones are named
+// after the in-vacuo mode (models/in_vacuo_modes.h) that dominates the q-part of their
+// eigenvector, the others are aerodynamic lag roots "lag 1", "lag 2", ... in order of
+// increasing |s|. Of a conjugate pair only the member with Im(s) >= 0 at the first velocity is
+// kept, unless the two later split into distinct real roots; then the other is kept too, named
+// "<name> (conjugate)".
+#include <string>
+
+#include "models/aeroelastic_plant.h"
+#include "models/flutter_analysis.h"
+#include "models/rational_fit.h"
+
+namespace adam {
+
+// fit_name labels the result (VelocityRootLocus::fit, Crossing::fit); empty means the fit's
+// kind. Throws std::invalid_argument for bad options (velocities not increasing and > 0, density
+// < 0), and whatever building the state space throws.
+VelocityRootLocus ComputeVelocityRootLocus(const AeroelasticPlant& plant, const AeroFit& fit,
+                                           const FlutterOptions& options,
+                                           const std::string& fit_name = "");
+
+// Shared by the root locus and p-k: throws std::invalid_argument naming the offending entry.
+void CheckFlutterOptions(const FlutterOptions& options, const char* who);
+
+}  // namespace adam
