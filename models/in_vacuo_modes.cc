@@ -31,9 +31,11 @@ std::string FrequencyText(double omega_rad_s, const UnitSystem& units) {
 
 }  // namespace
 
-int InVacuoModes::DominantMode(const Eigen::VectorXcd& q) const {
+int InVacuoModes::DominantMode(const Eigen::VectorXcd& q, Measure measure) const {
+  Eigen::VectorXd share = (modal_projector_.cast<std::complex<double>>() * q).cwiseAbs();
+  if (measure == Measure::kStrain) share = share.cwiseProduct(frequencies_rad_s);
   Eigen::Index i = 0;
-  (modal_projector_.cast<std::complex<double>>() * q).cwiseAbs().maxCoeff(&i);
+  share.maxCoeff(&i);
   return static_cast<int>(i);
 }
 

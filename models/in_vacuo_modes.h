@@ -17,8 +17,11 @@ struct InVacuoModes {
   // themselves the modes (M and K diagonal), simply the coordinate's name.
   std::vector<std::string> names;
 
-  // The mode with the largest modal amplitude |phi_i^T M q| in a structural response q.
-  int DominantMode(const Eigen::VectorXcd& q) const;
+  // The mode that dominates a structural response q, judged by the modal amplitudes
+  // c_i = phi_i^T M q: for a vibration by |c_i| (equal shares of kinetic energy per unit
+  // amplitude), for a static deflection by its share of strain energy omega_i^2 |c_i|^2.
+  enum class Measure { kKinetic, kStrain };
+  int DominantMode(const Eigen::VectorXcd& q, Measure measure = Measure::kKinetic) const;
 
  private:
   friend InVacuoModes ComputeInVacuoModes(const ModalStructure&, const UnitSystem&);

@@ -1,0 +1,47 @@
+#pragma once
+// Hassig's p-k method on a tabulated AeroTable (no rational fit), and the exact static
+// divergence beside it.
+//
+// Q(ik) is interpolated in k by the not-a-knot cubic spline (engine/cubic_spline.h), real and
+// imaginary parts of each element separately. For a mode at velocity V the iteration solves
+//   [ M s^2 + (C - q_dyn A_ref (b/V) Q_I(k)/k) s + (K - q_dyn A_ref Q_R(k)) ] q = 0
+// (the usual approximation Q(p) ~ Q_R + (p/k) Q_I for p near ik; for k < 1e-6 the limit
+// dQ_I/dk replaces Q_I/k), takes the root with Im(s) >= 0 that continues the mode (nearest to
+// the previous iterate, with eigenvector similarity), sets k = b Im(s) / V and repeats until k
+// is stationary. Modes start at the in-vacuo frequencies at the first velocity and continue
+// from velocity to velocity. Flutter is a sign change of Re(s) of an oscillatory mode between
+// velocities, refined by a safeguarded secant (Illinois) on V to FlutterOptions::speed_tolerance.
+// Divergence is exact: K q = q_dyn A_ref Q_R(0) q as a generalized eigenproblem for q_dyn;
+// every real positive q_dyn whose speed lies within the velocity range is reported.
+#include <complex>
+#include <string>
+#include <vector>
+
+#include "models/aeroelastic_plant.h"
+#include "models/flutter_analysis.h"
+
+namespace adam {
+
+struct PkModeTrack {
+  std::string mode;                                // the in-vacuo mode it starts from
+  std::vector<std::complex<double>> eigenvalues;   // s [1/time] per velocity
+  std::vector<double> damping;           // g = 2 Re(s) / |Im(s)|; NaN where the root is real
+  std::vector<double> frequency_rad_s;   // |Im(s)|
+  std::vector<double> reduced_frequency; // k = b |Im(s)| / V
+};
+
+struct PkResult {
+  double density = 0.0;
+  std::vector<double> velocities;
+  std::vector<PkModeTrack> modes;  // one per structural coordinate, in in-vacuo order
+  std::vector<Crossing> crossings; // method "p-k", ascending in speed
+};
+
+// The table must be n_s x (n_s + n_c) (only the structural columns are used), hold at least 2
+// reduced frequencies, and cover every k the iteration visits (NumericalError otherwise, naming
+// mode, velocity and k). Throws std::invalid_argument for bad options or sizes, NumericalError
+// when the iteration does not converge or M is singular.
+PkResult RunPkAnalysis(const AeroelasticPlant& plant, const AeroTable& table,
+                       const FlutterOptions& options);
+
+}  // namespace adam

@@ -1,0 +1,158 @@
+#include "models/pk_method.h"
+
+#include <cmath>
+#include <iostream>
+#include <stdexcept>
+
+#include <gtest/gtest.h>
+
+#include "engine/errors.h"
+#include "models/typical_section.h"
+
+namespace adam {
+namespace {
+
+constexpr double kDensity = 1.225;  // BENCHMARKS.md: b = 1 m, rho = 1.225 kg/m^3
+
+TypicalSectionParameters HodgesPierce() {
+  TypicalSectionParameters s;
+  s.mass_ratio = 20.0;
+  s.reference_density = kDensity;
+  s.a = -0.2;
+  s.x_alpha = 0.1;
+  s.r_alpha_squared = 0.24;
+  s.omega_h = 40.0;
+  s.omega_alpha = 100.0;
+  s.circulation = CirculationModel::kExact;
+  return s;
+}
+
+TypicalSectionParameters FlapSection() {
+  TypicalSectionParameters s;
+  s.with_flap = true;
+  s.mass_ratio = 40.0;
+  s.reference_density = kDensity;
+  s.a = -0.4;
+  s.c = 0.6;
+  s.x_alpha = 0.2;
+  s.x_beta = 0.0125;
+  s.r_alpha_squared = 0.25;
+  s.r_beta_squared = 0.00625;
+  s.omega_h = 50.0;
+  s.omega_alpha = 100.0;
+  s.omega_beta = 300.0;
+  s.circulation = CirculationModel::kExact;
+  return s;
+}
+
+// k = 0, 0.01, ..., 1 (spacing 0.01 around the flutter k = 0.2-0.3), then 0.1 up to k_max. The
+// not-a-knot spline's O(h^4) error at h = 0.01 is far below the 1e-4 the test asks for.
+std::vector<double> DenseTable(double k_max) {
+  std::vector<double> k;
+  for (int i = 0; i <= 100; ++i) k.push_back(0.01 * i);
+  for (int i = 11; 0.1 * i <= k_max + 1e-12; ++i) k.push_back(0.1 * i);
+  return k;
+}
+
+std::vector<double> Velocities(double first, double last, double step) {
+  std::vector<double> v;
+  for (double x = first; x <= last + 1e-9; x += step) v.push_back(x);
+  return v;
+}
+
+const Crossing* First(const PkResult& result, Crossing::Kind kind) {
+  for (const Crossing& c : result.crossings) {
+    if (c.kind == kind && c.destabilizing) return &c;
+  }
+  return nullptr;
+}
+
+TEST(RunPkAnalysis, HodgesPierceExactFlutterWithinOneBasisPoint) {
+  const AeroelasticPlant plant = MakeTypicalSection(HodgesPierce(), DenseTable(3.0));
+  FlutterOptions options;
+  options.density = kDensity;
+  options.velocities = Velocities(50.0, 300.0, 10.0);
+  const PkResult dut = RunPkAnalysis(plant, plant.tables[0], options);
+
+  const Crossing* flutter = First(dut, Crossing::Kind::kFlutter);
+  ASSERT_NE(flutter, nullptr);
+  // BENCHMARKS.md TS-HP, exact Theodorsen: 2.18391, 0.64898, k = 0.29717 (omega_alpha = 100).
+  EXPECT_NEAR(flutter->speed / 100.0, 2.18391, 1e-4 * 2.18391);
+  EXPECT_NEAR(flutter->frequency_rad_s / 100.0, 0.64898, 1e-4 * 0.64898);
+  EXPECT_NEAR(flutter->reduced_frequency, 0.29717, 1e-4 * 0.29717);
+  EXPECT_EQ(flutter->method, "p-k");
+  EXPECT_NEAR(flutter->eigenvalue.real(), 0.0, 1e-7);
+  // Static divergence is exact: sqrt(mu r^2 / (1 + 2a)).
+  const Crossing* divergence = First(dut, Crossing::Kind::kDivergence);
+  ASSERT_NE(divergence, nullptr);
+  EXPECT_NEAR(divergence->speed / 100.0, std::sqrt(20.0 * 0.24 / 0.6), 1e-10);
+  // The soft plunge spring takes the lift: h/b ~ -5 alpha at divergence, so the static shape's
+  // strain energy is mostly in the plunge-dominated mode 1.
+  EXPECT_EQ(divergence->mode, dut.modes[0].mode);
+  std::cout << "TS-HP p-k: flutter " << flutter->speed << " m/s, " << flutter->frequency_rad_s
+            << " rad/s, k " << flutter->reduced_frequency << ", mode '" << flutter->mode << "'\n";
+
+  ASSERT_EQ(dut.modes.size(), 2u);
+  for (const PkModeTrack& mode : dut.modes) {
+    ASSERT_EQ(mode.eigenvalues.size(), options.velocities.size());
+    for (std::size_t i = 0; i < mode.eigenvalues.size(); ++i) {
+      const std::complex<double> s = mode.eigenvalues[i];
+      if (s.imag() == 0.0) {
+        EXPECT_TRUE(std::isnan(mode.damping[i]));  // an aperiodic root has no g
+      } else {
+        EXPECT_NEAR(mode.damping[i], 2.0 * s.real() / s.imag(), 1e-14);
+      }
+      EXPECT_NEAR(mode.reduced_frequency[i], s.imag() / options.velocities[i], 1e-14);
+    }
+  }
+}
+
+TEST(RunPkAnalysis, FlapSectionFlutterAndDivergenceAsPublished) {
+  const AeroelasticPlant plant = MakeTypicalSection(FlapSection(), DenseTable(4.0));
+  FlutterOptions options;
+  options.density = kDensity;
+  options.velocities = Velocities(100.0, 700.0, 20.0);
+  const PkResult dut = RunPkAnalysis(plant, plant.tables[0], options);
+  const Crossing* flutter = First(dut, Crossing::Kind::kFlutter);
+  ASSERT_NE(flutter, nullptr);
+  // BENCHMARKS.md FL-3 exact Theodorsen: 301.519 m/s at 70.595 rad/s, k = 0.23413.
+  EXPECT_NEAR(flutter->speed, 301.519, 1e-4 * 301.519);
+  EXPECT_NEAR(flutter->frequency_rad_s, 70.595, 1e-4 * 70.595);
+  const Crossing* divergence = First(dut, Crossing::Kind::kDivergence);
+  ASSERT_NE(divergence, nullptr);
+  EXPECT_NEAR(divergence->speed, 635.336, 1e-6 * 635.336);  // published to 6 digits
+  std::cout << "FL-3 p-k: flutter " << flutter->speed << " m/s at " << flutter->frequency_rad_s
+            << " rad/s; divergence " << divergence->speed << " m/s\n";
+}
+
+TEST(RunPkAnalysis, LeavingTheTableIsReported) {
+  const AeroelasticPlant plant = MakeTypicalSection(HodgesPierce(), DenseTable(1.0));
+  FlutterOptions options;
+  options.density = kDensity;
+  options.velocities = {50.0, 60.0};  // pitch mode near k = 100/50 = 2 > 1
+  try {
+    RunPkAnalysis(plant, plant.tables[0], options);
+    FAIL() << "expected NumericalError";
+  } catch (const NumericalError& e) {
+    EXPECT_NE(std::string(e.what()).find("outside the table's k range [0, 1]"), std::string::npos)
+        << e.what();
+  }
+}
+
+TEST(RunPkAnalysis, RejectsBadOptionsAndTables) {
+  const AeroelasticPlant plant = MakeTypicalSection(HodgesPierce(), {0.05, 0.1, 0.2});
+  FlutterOptions options;
+  options.density = kDensity;
+  options.velocities = {100.0, 90.0};
+  EXPECT_THROW(RunPkAnalysis(plant, plant.tables[0], options), std::invalid_argument);
+  options.velocities = {100.0, 110.0};
+  try {
+    RunPkAnalysis(plant, plant.tables[0], options);
+    FAIL() << "expected std::invalid_argument";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "p-k: divergence needs Q at k = 0; the table starts at k = 0.05");
+  }
+}
+
+}  // namespace
+}  // namespace adam
