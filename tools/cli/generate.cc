@@ -1,0 +1,196 @@
+// `adam generate typical-section`: Theodorsen typical-section decks (2-DOF pitch-plunge or
+// 3-DOF with a trailing-edge flap), the way the shipped models are made.
+#include "tools/cli/generate.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <iostream>
+#include <map>
+#include <sstream>
+
+#include "inputs/deck_writer.h"
+#include "models/typical_section.h"
+#include "tools/cli/arguments.h"
+
+namespace adam::cli {
+namespace {
+
+constexpr const char* kUsage = R"(usage: adam generate typical-section [options] -o DECK.yaml
+
+Writes a model deck for a typical section with Theodorsen aerodynamics (M q'' + K q =
+q_dyn b^2 Qhat(ik) q, q = {h/b, alpha[, beta]}) and its GAF table as CSV next to it, with a
+Roger fit (lags 0.1, 0.3, 0.8), an ADAM Pade N4/D2 fit, a velocity root locus with p-k, and
+time histories at 0.95 and 1.05 times the Pade flutter speed.
+
+options (defaults: the preset's values):
+  --preset NAME         hodges-pierce (2-DOF, BENCHMARKS case TS-HP) or flap-3dof (FL-3)
+  --circulation KIND    exact (Bessel functions) or jones (R.T. Jones' two-lag form)
+  --flap / --no-flap    3-DOF with a trailing-edge flap, or 2-DOF
+  --semichord B         b [m]                       --density RHO  [kg/m^3], also defines mu
+  --mu MU               mass ratio m/(pi rho b^2)   --a A          elastic axis [semichords]
+  --c C                 flap hinge [semichords]     --x-alpha X    CG aft of EA [semichords]
+  --r-alpha2 R2         pitch radius of gyration^2  --x-beta X     flap CG aft of hinge
+  --r-beta2 R2          flap radius of gyration^2
+  --omega-h W  --omega-alpha W  --omega-beta W      uncoupled frequencies [rad/s]
+  --k LIST              reduced frequencies, comma separated (default 0 .. 3, 18 values)
+  --v-max V             top of the velocity sweep [m/s] (default 4 b omega_alpha); it
+                        starts where every mode's k = b omega / V is inside the table
+  --v-count N           velocities in the sweep (default 200)
+  --roger-lags LIST     Roger lags (default 0.1,0.3,0.8)
+  --name TEXT           the deck's name
+  -o DECK.yaml          where to write the deck (required)
+)";
+
+const std::vector<double> kDefaultReducedFrequencies = {0,   0.02, 0.05, 0.1, 0.15, 0.2,
+                                                        0.3, 0.4,  0.5,  0.6, 0.7,  0.8,
+                                                        1,   1.2,  1.5,  2,   2.5,  3};
+
+TypicalSectionParameters Preset(const std::string& name) {
+  TypicalSectionParameters p;
+  if (name == "hodges-pierce") {
+    p.with_flap = false;
+    p.mass_ratio = 20.0;
+    p.a = -0.2;
+    p.x_alpha = 0.1;
+    p.r_alpha_squared = 0.24;
+    p.omega_alpha = 100.0;
+    p.omega_h = 40.0;
+    return p;
+  }
+  if (name == "flap-3dof") {
+    p.with_flap = true;
+    p.mass_ratio = 40.0;
+    p.a = -0.4;
+    p.c = 0.6;
+    p.x_alpha = 0.2;
+    p.x_beta = 0.0125;
+    p.r_alpha_squared = 0.25;
+    p.r_beta_squared = 0.00625;
+    p.omega_h = 50.0;
+    p.omega_alpha = 100.0;
+    p.omega_beta = 300.0;
+    return p;
+  }
+  throw UsageError("--preset expects hodges-pierce or flap-3dof; found '" + name + "'");
+}
+
+std::vector<double> ParseList(const std::string& option, const std::string& text) {
+  std::vector<double> values;
+  std::stringstream in(text);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    size_t used = 0;
+    double value = 0;
+    try {
+      value = std::stod(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != item.size() || !std::isfinite(value)) {
+      throw UsageError(option + " expects comma-separated numbers; found '" + item + "'");
+    }
+    values.push_back(value);
+  }
+  if (values.empty()) throw UsageError(option + " expects at least one number");
+  return values;
+}
+
+void ApplyOverrides(const ParsedArguments& args, TypicalSectionParameters& p) {
+  if (args.has("--flap")) p.with_flap = true;
+  if (args.has("--no-flap")) p.with_flap = false;
+  const std::map<std::string, double*> numbers = {
+      {"--semichord", &p.semichord},   {"--density", &p.reference_density},
+      {"--mu", &p.mass_ratio},         {"--a", &p.a},
+      {"--c", &p.c},                   {"--x-alpha", &p.x_alpha},
+      {"--r-alpha2", &p.r_alpha_squared}, {"--x-beta", &p.x_beta},
+      {"--r-beta2", &p.r_beta_squared},   {"--omega-h", &p.omega_h},
+      {"--omega-alpha", &p.omega_alpha},  {"--omega-beta", &p.omega_beta}};
+  for (const auto& [option, field] : numbers) *field = args.number(option, *field);
+  if (const auto kind = args.option("--circulation")) {
+    if (*kind == "exact") {
+      p.circulation = CirculationModel::kExact;
+    } else if (*kind == "jones") {
+      p.circulation = CirculationModel::kJones;
+    } else {
+      throw UsageError("--circulation expects exact or jones; found '" + *kind + "'");
+    }
+  }
+}
+
+std::vector<double> LinearSweep(double from, double to, int count) {
+  std::vector<double> v(count);
+  for (int i = 0; i < count; ++i) v[i] = from + (to - from) * i / (count - 1);
+  return v;
+}
+
+SimulationSpec PitchReleaseAt(const std::string& name, double fraction,
+                              const TypicalSectionParameters& p) {
+  SimulationSpec s;
+  s.name = name;
+  s.fit = "pade";
+  s.flutter_fraction = fraction;
+  s.density = p.reference_density;
+  const double period = 2.0 * M_PI / p.omega_alpha;
+  s.duration = 15.0 * period;  // long enough for matrix-pencil growth rates to settle
+  s.output_step = period / 200.0;
+  s.initial_conditions.push_back({"alpha", M_PI / 180.0, 0.0});  // 1 deg nose up
+  return s;
+}
+
+}  // namespace
+
+int RunGenerate(const std::vector<std::string>& raw) {
+  const ParsedArguments args = ParseArguments(
+      raw,
+      {"--preset", "--circulation", "--semichord", "--density", "--mu", "--a", "--c",
+       "--x-alpha", "--r-alpha2", "--x-beta", "--r-beta2", "--omega-h", "--omega-alpha",
+       "--omega-beta", "--k", "--v-max", "--v-count", "--roger-lags", "--name", "-o"},
+      {"--help", "--flap", "--no-flap"});
+  if (args.has("--help")) {
+    std::cout << kUsage;
+    return 0;
+  }
+  if (args.positional.size() != 1 || args.positional[0] != "typical-section") {
+    throw UsageError("generate expects the model kind 'typical-section'\n" + std::string(kUsage));
+  }
+  const auto deck_path = args.option("-o");
+  if (!deck_path) throw UsageError("generate needs -o DECK.yaml");
+
+  TypicalSectionParameters p = Preset(args.option("--preset").value_or("hodges-pierce"));
+  ApplyOverrides(args, p);
+  const auto k = args.option("--k") ? ParseList("--k", *args.option("--k"))
+                                    : kDefaultReducedFrequencies;
+  AeroelasticPlant plant = MakeTypicalSection(p, k);
+  if (const auto name = args.option("--name")) plant.name = *name;
+
+  FitSpec roger;
+  roger.name = roger.kind = "roger";
+  roger.lags = args.option("--roger-lags") ? ParseList("--roger-lags", *args.option("--roger-lags"))
+                                           : std::vector<double>{0.1, 0.3, 0.8};
+  FitSpec pade;
+  pade.name = pade.kind = "pade";
+
+  FlutterSpec flutter;
+  flutter.density = p.reference_density;
+  const double v_max = args.number("--v-max", 4.0 * p.semichord * p.omega_alpha);
+  const int v_count = static_cast<int>(args.number("--v-count", 200));
+  if (v_max <= 0 || v_count < 2) throw UsageError("--v-max must be > 0 and --v-count >= 2");
+  // p-k needs Q at k = b omega / V for every mode: start where the stiffest uncoupled mode's
+  // reduced frequency is inside the table.
+  const double omega_max = std::max({p.omega_h, p.omega_alpha, p.with_flap ? p.omega_beta : 0.0});
+  const double v_min = 1.25 * p.semichord * omega_max / k.back();
+  if (v_min >= v_max) throw UsageError("--v-max must exceed " + std::to_string(v_min));
+  flutter.velocities = LinearSweep(v_min, v_max, v_count);
+
+  const std::vector<SimulationSpec> simulations = {PitchReleaseAt("below_flutter", 0.95, p),
+                                                   PitchReleaseAt("above_flutter", 1.05, p)};
+  OutputSpec outputs;
+  const std::filesystem::path stem = std::filesystem::path(*deck_path).stem();
+  outputs.hdf5 = stem.string() + ".h5";
+  WriteDeck(*deck_path, plant, {roger, pade}, flutter, simulations, outputs);
+  std::cout << "adam: wrote " << *deck_path << " (" << plant.name << ")\n";
+  return 0;
+}
+
+}  // namespace adam::cli

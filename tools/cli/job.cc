@@ -1,0 +1,351 @@
+#include "tools/cli/job.h"
+
+#include <algorithm>
+#include <cmath>
+#include <deque>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <limits>
+#include <sstream>
+
+#include "engine/errors.h"
+#include "engine/response_identification.h"
+#include "engine/simulator.h"
+#include "models/aeroelastic_state_space.h"
+#include "models/fitting.h"
+#include "models/pk_method.h"
+#include "models/velocity_root_locus.h"
+#include "outputs/result_file.h"
+#include "outputs/summary.h"
+
+namespace adam::cli {
+namespace {
+
+// A fit as the job uses it: the deck's spec, the table it was made on, and (for Pade fits on k
+// sub-ranges) which range.
+struct JobFit {
+  NamedFit named;
+  const FitSpec* spec = nullptr;
+  const AeroTable* table = nullptr;
+};
+
+std::vector<JobFit> MakeFits(const Deck& deck, ResultFile& file) {
+  std::vector<JobFit> fits;
+  for (const FitSpec& spec : deck.fits) {
+    const AeroTable& table = deck.plant.tables.at(spec.mach_index);
+    if (spec.kind == "roger") {
+      RogerOptions options;
+      options.lags = spec.lags;
+      RogerFit fit = FitRoger(table, options);
+      file.WriteFit(spec.name, fit, table);
+      fits.push_back({{spec.name, std::move(fit)}, &spec, &table});
+      continue;
+    }
+    PadeOptions options;
+    options.numerator_order = spec.numerator_order;
+    options.denominator_order = spec.denominator_order;
+    options.iterations = spec.iterations;
+    if (spec.k_ranges.empty()) {
+      PadeFit fit = FitPade(table, options);
+      file.WriteFit(spec.name, fit, table);
+      fits.push_back({{spec.name, std::move(fit)}, &spec, &table});
+      continue;
+    }
+    std::vector<PadeFit> ranges = FitPadeSubRanges(table, options, spec.k_ranges);
+    file.WritePadeRanges(spec.name, ranges, table);
+    for (size_t i = 0; i < ranges.size(); ++i) {
+      fits.push_back({{spec.name + "_range" + std::to_string(i), ranges[i]}, &spec, &table});
+    }
+  }
+  return fits;
+}
+
+FlutterOptions ToOptions(const FlutterSpec& spec) {
+  FlutterOptions options;
+  options.density = spec.density;
+  options.velocities = spec.velocities;
+  options.speed_tolerance = spec.speed_tolerance;
+  return options;
+}
+
+// A fit made on a k sub-range describes the aerodynamics only there: its crossings at other
+// reduced frequencies belong to another range's fit.
+bool InsideFitRange(const JobFit& fit, const Crossing& crossing) {
+  if (fit.spec->k_ranges.empty()) return true;
+  const auto& pade = std::get<PadeFit>(fit.named.fit);
+  return crossing.reduced_frequency >= pade.k_min && crossing.reduced_frequency <= pade.k_max;
+}
+
+PkCurves ToCurves(const PkResult& pk) {
+  PkCurves curves;
+  curves.density = pk.density;
+  curves.velocities = pk.velocities;
+  const Eigen::Index modes = static_cast<Eigen::Index>(pk.modes.size());
+  const Eigen::Index speeds = static_cast<Eigen::Index>(pk.velocities.size());
+  curves.damping_ratio.resize(modes, speeds);
+  curves.frequency_hz.resize(modes, speeds);
+  for (Eigen::Index m = 0; m < modes; ++m) {
+    curves.mode_names.push_back(pk.modes[m].mode);
+    for (Eigen::Index v = 0; v < speeds; ++v) {
+      const std::complex<double> s = pk.modes[m].eigenvalues[v];
+      curves.damping_ratio(m, v) = -s.real() / std::abs(s);
+      curves.frequency_hz(m, v) = std::abs(s.imag()) / (2.0 * M_PI);
+    }
+  }
+  return curves;
+}
+
+struct FlutterOutcome {
+  std::vector<Crossing> crossings;
+};
+
+FlutterOutcome RunFlutter(const Deck& deck, const std::vector<JobFit>& fits, ResultFile& file,
+                          std::ostream& out) {
+  FlutterOutcome outcome;
+  const FlutterOptions options = ToOptions(*deck.flutter);
+  for (const JobFit& fit : fits) {
+    VelocityRootLocus locus =
+        ComputeVelocityRootLocus(deck.plant, fit.named.fit, options, fit.named.name);
+    file.WriteRootLocus(locus);
+    for (const Crossing& c : locus.crossings) {
+      if (InsideFitRange(fit, c)) {
+        outcome.crossings.push_back(c);
+      } else {
+        out << "note: " << fit.named.name << " crossing at k = " << c.reduced_frequency
+            << " lies outside its k range; left to the fit of that range\n";
+      }
+    }
+  }
+  if (deck.flutter->pk) {
+    const int mach = deck.fits.empty() ? 0 : deck.fits.front().mach_index;
+    const PkResult pk = RunPkAnalysis(deck.plant, deck.plant.tables.at(mach), options);
+    file.WritePk(ToCurves(pk));
+    outcome.crossings.insert(outcome.crossings.end(), pk.crossings.begin(), pk.crossings.end());
+  }
+  file.WriteCrossings(outcome.crossings);
+  return outcome;
+}
+
+// The lowest destabilizing flutter crossing of the fit named `fit` (or of its k sub-ranges).
+const Crossing* LowestFlutter(const std::vector<Crossing>& crossings, const std::string& fit) {
+  const Crossing* lowest = nullptr;
+  for (const Crossing& c : crossings) {
+    const bool of_fit = c.fit == fit || c.fit.rfind(fit + "_range", 0) == 0;
+    if (c.method != "root-locus" || !of_fit || c.kind != Crossing::Kind::kFlutter ||
+        !c.destabilizing) {
+      continue;
+    }
+    if (!lowest || c.speed < lowest->speed) lowest = &c;
+  }
+  return lowest;
+}
+
+const JobFit& FindFit(const std::vector<JobFit>& fits, const std::string& name) {
+  for (const JobFit& f : fits) {
+    if (f.named.name == name) return f;
+  }
+  for (const JobFit& f : fits) {
+    if (f.spec->name == name) return f;  // the first k sub-range of a Pade fit
+  }
+  throw std::invalid_argument("no fit named '" + name + "'");
+}
+
+Eigen::VectorXd InitialState(const StateSpace& system, const SimulationSpec& spec) {
+  Eigen::VectorXd x0 = Eigen::VectorXd::Zero(system.num_states());
+  auto set = [&](const std::string& state, double value) {
+    const auto it = std::find(system.state_names.begin(), system.state_names.end(), state);
+    if (it == system.state_names.end()) {
+      throw std::invalid_argument("state '" + state + "' is not in the state space");
+    }
+    x0(it - system.state_names.begin()) = value;
+  };
+  for (const InitialCondition& ic : spec.initial_conditions) {
+    set(DerivativeName("q", 0) + ":" + ic.coordinate, ic.displacement);
+    set(DerivativeName("q", 1) + ":" + ic.coordinate, ic.velocity);
+  }
+  return x0;
+}
+
+LinearSolverKind ToSolverKind(const std::string& name) {
+  if (name == "dense") return LinearSolverKind::kDense;
+  if (name == "klu") return LinearSolverKind::kKlu;
+  if (name == "modal") return LinearSolverKind::kModal;
+  return LinearSolverKind::kAuto;
+}
+
+// Derivative order of a state or output name "q:x", "qdot:x", "qddot:x", "q(3):x", "lag1:x".
+std::string UnitOfSignal(const std::string& name, const ModalStructure& structure,
+                         const UnitSystem& units) {
+  const auto colon = name.find(':');
+  const std::string base = name.substr(0, colon), coordinate = name.substr(colon + 1);
+  const auto it = std::find(structure.coordinates.begin(), structure.coordinates.end(), coordinate);
+  const std::string unit =
+      it == structure.coordinates.end()
+          ? "1"
+          : structure.coordinate_unit(static_cast<int>(it - structure.coordinates.begin()));
+  for (int order = 0; order < 8; ++order) {
+    if (base != DerivativeName("q", order)) continue;
+    if (order == 0) return unit;
+    return unit + "/" + units.time + (order > 1 ? "^" + std::to_string(order) : "");
+  }
+  return unit;  // aerodynamic lag states carry the coordinate's unit
+}
+
+std::vector<std::string> UnitsOf(const std::vector<std::string>& names, const AeroelasticPlant& plant) {
+  std::vector<std::string> units;
+  for (const std::string& n : names) units.push_back(UnitOfSignal(n, plant.structure, plant.units));
+  return units;
+}
+
+// Passes samples to the HDF5 writer and keeps the last displacement outputs for identifying
+// the response's modes; the window is bounded, so memory stays flat however long the run.
+class IdentificationTee : public OutputSink {
+ public:
+  IdentificationTee(OutputSink& file, int num_coordinates)
+      : file_(file), num_coordinates_(num_coordinates) {}
+
+  void Append(double t, const Eigen::VectorXd& x, const Eigen::VectorXd& y) override {
+    file_.Append(t, x, y);
+    window_.push_back(y.head(num_coordinates_));
+    if (static_cast<int>(window_.size()) > kWindow) window_.pop_front();
+  }
+
+  Eigen::MatrixXd Samples() const {
+    Eigen::MatrixXd samples(window_.size(), num_coordinates_);
+    for (size_t i = 0; i < window_.size(); ++i) samples.row(i) = window_[i].transpose();
+    return samples;
+  }
+
+ private:
+  static constexpr int kWindow = 4000;
+  OutputSink& file_;
+  int num_coordinates_;
+  std::deque<Eigen::VectorXd> window_;
+};
+
+// The oscillatory eigenvalue with the largest real part: the one a time history near a flutter
+// speed must show.
+std::complex<double> CriticalEigenvalue(const StateSpace& system) {
+  Eigen::EigenSolver<Eigen::MatrixXd> eig(system.A, false);
+  std::complex<double> critical(-std::numeric_limits<double>::infinity(), 0.0);
+  for (const auto& s : eig.eigenvalues()) {
+    if (s.imag() > 0 && s.real() > critical.real()) critical = s;
+  }
+  return critical;
+}
+
+void ReportResponse(const SimulationSpec& spec, double velocity, const StateSpace& system,
+                    const IdentificationTee& tee, const SolverStatistics& stats,
+                    const UnitSystem& units, std::ostream& out) {
+  out << "simulation " << spec.name << ": V = " << velocity << " " << units.velocity() << ", "
+      << stats.steps << " CVODE steps, " << stats.linear_setups << " linear setups ("
+      << stats.linear_solver << ")\n";
+  const std::complex<double> predicted = CriticalEigenvalue(system);
+  if (!std::isfinite(predicted.real())) return;
+  ModeIdentification found = IdentifyModes(tee.Samples(), spec.output_step);
+  const IdentifiedMode* nearest = nullptr;
+  double best = std::numeric_limits<double>::infinity();
+  for (const IdentifiedMode& m : found.modes) {
+    const double d = std::abs(std::complex<double>(m.sigma_per_s, m.omega_rad_s) - predicted);
+    if (d < best) best = d, nearest = &m;
+  }
+  if (!nearest) return;
+  const double difference = 100.0 * (nearest->sigma_per_s - predicted.real()) / std::abs(predicted.real());
+  out << std::setprecision(6) << "  least-damped eigenvalue  sigma = " << predicted.real()
+      << " 1/" << units.time << ", omega = " << predicted.imag() << " " << units.rate() << "\n"
+      << "  from the time history    sigma = " << nearest->sigma_per_s << " 1/" << units.time
+      << ", omega = " << nearest->omega_rad_s << " " << units.rate() << "  (growth rate "
+      << std::showpos << difference << std::noshowpos << " %, "
+      << (nearest->sigma_per_s > 0 ? "grows" : "decays") << ")\n";
+}
+
+void RunSimulations(const Deck& deck, const std::vector<JobFit>& fits,
+                    const std::vector<Crossing>& crossings, ResultFile& file, std::ostream& out) {
+  for (const SimulationSpec& spec : deck.simulations) {
+    const JobFit* fit = &FindFit(fits, spec.fit);
+    double velocity = spec.velocity.value_or(0.0);
+    if (spec.flutter_fraction) {
+      const Crossing* flutter = LowestFlutter(crossings, spec.fit);
+      if (!flutter) {
+        throw NumericalError("simulation '" + spec.name + "' asks for " +
+                             std::to_string(*spec.flutter_fraction) + " x the flutter speed of fit '" +
+                             spec.fit + "', but its root locus found no flutter crossing");
+      }
+      velocity = *spec.flutter_fraction * flutter->speed;
+      fit = &FindFit(fits, flutter->fit);
+    }
+    const double density = spec.density > 0 ? spec.density : deck.flutter->density;
+    const StateSpace system = BuildAeroelasticStateSpace(
+        deck.plant.structure, deck.plant.reference, fit->named.fit, {density, velocity});
+
+    SimulationOptions options;
+    options.t_final = spec.duration;
+    options.output_step = spec.output_step;
+    options.rtol = spec.rtol;
+    options.atol = spec.atol;
+    options.linear_solver = ToSolverKind(spec.linear_solver);
+
+    TimeHistorySpec history;
+    history.name = spec.name;
+    history.fit = fit->named.name;
+    history.velocity = velocity;
+    history.density = density;
+    history.state_names = system.state_names;
+    history.state_units = UnitsOf(system.state_names, deck.plant);
+    history.output_names = system.output_names;
+    history.output_units = UnitsOf(system.output_names, deck.plant);
+    TimeHistoryWriter writer = file.StartTimeHistory(history);
+    IdentificationTee tee(writer, deck.plant.structure.num_structural());
+    const SolverStatistics stats =
+        SimulateLti(system, InitialState(system, spec), nullptr, options, tee);
+    writer.Finish(stats);
+    ReportResponse(spec, velocity, system, tee, stats, deck.plant.units, out);
+  }
+}
+
+std::string ResultPath(const Deck& deck, const JobRequest& request) {
+  if (!request.hdf5_path.empty()) return request.hdf5_path;
+  if (!deck.outputs.hdf5.empty()) return deck.outputs.hdf5;
+  return std::filesystem::path(deck.path).stem().string() + ".h5";
+}
+
+void WriteText(const std::string& path, const std::string& text) {
+  const std::string temporary = path + ".tmp";
+  {
+    std::ofstream file(temporary);
+    file << text;
+    if (!file) throw std::runtime_error("cannot write " + temporary);
+  }
+  std::filesystem::rename(temporary, path);
+}
+
+}  // namespace
+
+int RunJob(const Deck& deck, const JobRequest& request, std::ostream& out) {
+  const std::string path = ResultPath(deck, request);
+  ResultFile file(path, deck.plant.units);
+  file.WriteProvenance({deck.path, deck.text, request.command_line});
+  file.WriteModel(deck.plant);
+  out << deck.plant.name << "\n\n";
+
+  const std::vector<JobFit> fits = MakeFits(deck, file);
+  std::vector<NamedFit> named;
+  for (const JobFit& f : fits) named.push_back(f.named);
+  out << FormatFitSummary(named) << "\n";
+
+  std::vector<Crossing> crossings;
+  if ((request.flutter || request.simulations) && deck.flutter) {
+    crossings = RunFlutter(deck, fits, file, out).crossings;
+    if (request.flutter) out << FormatCrossingTable(crossings, deck.plant.units) << "\n";
+  }
+  if (request.simulations) RunSimulations(deck, fits, crossings, file, out);
+
+  const std::string json = request.json_path.empty() ? deck.outputs.json : request.json_path;
+  file.Commit();
+  if (!json.empty()) WriteText(json, FormatCrossingsJson(crossings, deck.plant.units));
+  out << "wrote " << path << (json.empty() ? "" : " and " + json) << "\n";
+  return 0;
+}
+
+}  // namespace adam::cli

@@ -1,0 +1,30 @@
+// adam: the command-line front end. Subcommands are in commands.h; this file maps every error
+// channel (docs/ARCHITECTURE.md, "Errors") to its exit code:
+//   0 success, 1 analysis failure, 2 bad input or usage.
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "engine/errors.h"
+#include "inputs/input_error.h"
+#include "tools/cli/arguments.h"
+#include "tools/cli/commands.h"
+
+int main(int argc, char** argv) {
+  const std::vector<std::string> args(argv + 1, argv + argc);
+  try {
+    return adam::cli::Dispatch(args);
+  } catch (const adam::cli::UsageError& e) {
+    std::cerr << "adam: " << e.what() << "\n(run 'adam --help' for usage)\n";
+    return 2;
+  } catch (const adam::InputError& e) {
+    std::cerr << "adam: error: " << e.what() << "\n";
+    return 2;
+  } catch (const adam::NumericalError& e) {
+    std::cerr << "adam: analysis failed: " << e.what() << "\n";
+    return 1;
+  } catch (const std::exception& e) {
+    std::cerr << "adam: failed: " << e.what() << "\n";
+    return 1;
+  }
+}
