@@ -8,42 +8,17 @@
 
 #include "engine/errors.h"
 #include "models/typical_section.h"
+#include "tests/models/benchmark_sections.h"
 
 namespace adam {
 namespace {
 
-constexpr double kDensity = 1.225;  // BENCHMARKS.md: b = 1 m, rho = 1.225 kg/m^3
+using test_cases::HodgesPierceSection;
+using test_cases::kBenchmarkDensity;
+using test_cases::Velocities;
 
-TypicalSectionParameters HodgesPierce() {
-  TypicalSectionParameters s;
-  s.mass_ratio = 20.0;
-  s.reference_density = kDensity;
-  s.a = -0.2;
-  s.x_alpha = 0.1;
-  s.r_alpha_squared = 0.24;
-  s.omega_h = 40.0;
-  s.omega_alpha = 100.0;
-  s.circulation = CirculationModel::kExact;
-  return s;
-}
-
-TypicalSectionParameters FlapSection() {
-  TypicalSectionParameters s;
-  s.with_flap = true;
-  s.mass_ratio = 40.0;
-  s.reference_density = kDensity;
-  s.a = -0.4;
-  s.c = 0.6;
-  s.x_alpha = 0.2;
-  s.x_beta = 0.0125;
-  s.r_alpha_squared = 0.25;
-  s.r_beta_squared = 0.00625;
-  s.omega_h = 50.0;
-  s.omega_alpha = 100.0;
-  s.omega_beta = 300.0;
-  s.circulation = CirculationModel::kExact;
-  return s;
-}
+TypicalSectionParameters HodgesPierce() { return HodgesPierceSection(CirculationModel::kExact); }
+TypicalSectionParameters FlapSection() { return test_cases::FlapSection(CirculationModel::kExact); }
 
 // k = 0, 0.01, ..., 1 (spacing 0.01 around the flutter k = 0.2-0.3), then 0.1 up to k_max. The
 // not-a-knot spline's O(h^4) error at h = 0.01 is far below the 1e-4 the test asks for.
@@ -52,12 +27,6 @@ std::vector<double> DenseTable(double k_max) {
   for (int i = 0; i <= 100; ++i) k.push_back(0.01 * i);
   for (int i = 11; 0.1 * i <= k_max + 1e-12; ++i) k.push_back(0.1 * i);
   return k;
-}
-
-std::vector<double> Velocities(double first, double last, double step) {
-  std::vector<double> v;
-  for (double x = first; x <= last + 1e-9; x += step) v.push_back(x);
-  return v;
 }
 
 const Crossing* First(const PkResult& result, Crossing::Kind kind) {
@@ -70,7 +39,7 @@ const Crossing* First(const PkResult& result, Crossing::Kind kind) {
 TEST(RunPkAnalysis, HodgesPierceExactFlutterWithinOneBasisPoint) {
   const AeroelasticPlant plant = MakeTypicalSection(HodgesPierce(), DenseTable(3.0));
   FlutterOptions options;
-  options.density = kDensity;
+  options.density = kBenchmarkDensity;
   options.velocities = Velocities(50.0, 300.0, 10.0);
   const PkResult dut = RunPkAnalysis(plant, plant.tables[0], options);
 
@@ -110,7 +79,7 @@ TEST(RunPkAnalysis, HodgesPierceExactFlutterWithinOneBasisPoint) {
 TEST(RunPkAnalysis, FlapSectionFlutterAndDivergenceAsPublished) {
   const AeroelasticPlant plant = MakeTypicalSection(FlapSection(), DenseTable(4.0));
   FlutterOptions options;
-  options.density = kDensity;
+  options.density = kBenchmarkDensity;
   options.velocities = Velocities(100.0, 700.0, 20.0);
   const PkResult dut = RunPkAnalysis(plant, plant.tables[0], options);
   const Crossing* flutter = First(dut, Crossing::Kind::kFlutter);
@@ -128,7 +97,7 @@ TEST(RunPkAnalysis, FlapSectionFlutterAndDivergenceAsPublished) {
 TEST(RunPkAnalysis, LeavingTheTableIsReported) {
   const AeroelasticPlant plant = MakeTypicalSection(HodgesPierce(), DenseTable(1.0));
   FlutterOptions options;
-  options.density = kDensity;
+  options.density = kBenchmarkDensity;
   options.velocities = {50.0, 60.0};  // pitch mode near k = 100/50 = 2 > 1
   try {
     RunPkAnalysis(plant, plant.tables[0], options);
@@ -142,7 +111,7 @@ TEST(RunPkAnalysis, LeavingTheTableIsReported) {
 TEST(RunPkAnalysis, RejectsBadOptionsAndTables) {
   const AeroelasticPlant plant = MakeTypicalSection(HodgesPierce(), {0.05, 0.1, 0.2});
   FlutterOptions options;
-  options.density = kDensity;
+  options.density = kBenchmarkDensity;
   options.velocities = {100.0, 90.0};
   EXPECT_THROW(RunPkAnalysis(plant, plant.tables[0], options), std::invalid_argument);
   options.velocities = {100.0, 110.0};
