@@ -25,6 +25,7 @@
 #include <utility>
 
 #include "engine/errors.h"
+#include "engine/sundials_vector_kernels.h"
 
 namespace adam {
 namespace {
@@ -34,6 +35,12 @@ namespace {
 constexpr long kNeverReevaluateJacobian = 1L << 40;
 // See AttachLinearSolver (modal case).
 constexpr double kAlwaysSolveEpsLin = 1e-300;
+// CVODE's Newton test (default coefficient 0.1) asks for a second iteration whenever it has no
+// convergence-rate estimate, and without a setup call it resets the estimate every step. With
+// the exact modal solve of a linear system the first iterate is already the solution to
+// round-off (cond(V) eps <= 1e-8 relative), so a looser test only skips the confirming
+// iteration: 1.5 -> 1.1 iterations per step on the benchmark, same accuracy.
+constexpr double kModalNonlinConvCoef = 1.0;
 // Sparse storage (KLU, sparse right-hand side) pays off below this fill and above this size.
 constexpr double kMaxSparseDensity = 0.10;
 constexpr int kMinSparseStates = 200;
@@ -226,6 +233,9 @@ int ModalSolve(SUNLinearSolver S, SUNMatrix, N_Vector x, N_Vector b, realtype) {
   return static_cast<ModalSolver*>(S->content)
       ->Solve(N_VGetArrayPointer(b), N_VGetArrayPointer(x));
 }
+// The modal solve is exact, so CVODE's weights do not change it; accepting them spares CVODE
+// the weighted mean it would otherwise compute at every solve to rescale an iterative tolerance.
+int ModalSetScalingVectors(SUNLinearSolver, N_Vector, N_Vector) { return SUNLS_SUCCESS; }
 int ModalFree(SUNLinearSolver S) {
   S->content = nullptr;   // owned by the C++ side
   SUNLinSolFreeEmpty(S);
@@ -240,6 +250,7 @@ LinearSolverPtr MakeModalLinearSolver(ModalSolver* content, SUNContext ctx) {
   solver->ops->gettype = ModalGetType;
   solver->ops->getid = ModalGetId;
   solver->ops->solve = ModalSolve;
+  solver->ops->setscalingvectors = ModalSetScalingVectors;
   solver->ops->free = ModalFree;
   return solver;
 }
@@ -308,6 +319,7 @@ class Integration {
     context_.reset(ctx);
     state_.reset(N_VNew_Serial(n, ctx));
     if (!state_) throw NumericalError("CVODE setup failed: N_VNew_Serial returned null");
+    InstallOptimisedSerialKernels(state_.get());
     StateMap() = x0;
     cvode_.reset(CVodeCreate(CV_BDF, ctx));
     if (!cvode_) throw NumericalError("CVODE setup failed: CVodeCreate returned null");
@@ -380,6 +392,7 @@ class Integration {
         // eplifac * (Newton tolerance), takes x = b unsolved, which costs a second Newton
         // iteration; the modal solve is exact and cheap, so always let it solve.
         Check(CVodeSetEpsLin(mem, kAlwaysSolveEpsLin), "CVodeSetEpsLin");
+        Check(CVodeSetNonlinConvCoef(mem, kModalNonlinConvCoef), "CVodeSetNonlinConvCoef");
         return;
       case LinearSolverKind::kKlu:
         matrix_.reset(SUNSparseMatrix(n, n, problem_.sparse_a->nonZeros(), CSC_MAT, ctx));
