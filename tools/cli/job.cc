@@ -224,24 +224,28 @@ class IdentificationTee : public OutputSink {
   std::deque<Eigen::VectorXd> window_;
 };
 
-// The oscillatory eigenvalue with the largest real part: the one a time history near a flutter
-// speed must show.
-std::complex<double> CriticalEigenvalue(const StateSpace& system) {
+// The eigenvalue a time history must show: the flutter branch's (nearest to the crossing
+// eigenvalue) when the speed was set from a flutter crossing, else the least-damped oscillatory
+// one.
+std::complex<double> PredictedEigenvalue(const StateSpace& system, const Crossing* flutter) {
   Eigen::EigenSolver<Eigen::MatrixXd> eig(system.A, false);
-  std::complex<double> critical(-std::numeric_limits<double>::infinity(), 0.0);
+  std::complex<double> best(std::numeric_limits<double>::quiet_NaN(), 0.0);
+  double best_score = std::numeric_limits<double>::infinity();
   for (const auto& s : eig.eigenvalues()) {
-    if (s.imag() > 0 && s.real() > critical.real()) critical = s;
+    if (s.imag() <= 0) continue;
+    const double score = flutter ? std::abs(s - flutter->eigenvalue) : -s.real();
+    if (score < best_score) best_score = score, best = s;
   }
-  return critical;
+  return best;
 }
 
 void ReportResponse(const SimulationSpec& spec, double velocity, const StateSpace& system,
-                    const IdentificationTee& tee, const SolverStatistics& stats,
-                    const UnitSystem& units, std::ostream& out) {
+                    const Crossing* flutter, const IdentificationTee& tee,
+                    const SolverStatistics& stats, const UnitSystem& units, std::ostream& out) {
   out << "simulation " << spec.name << ": V = " << velocity << " " << units.velocity() << ", "
       << stats.steps << " CVODE steps, " << stats.linear_setups << " linear setups ("
       << stats.linear_solver << ")\n";
-  const std::complex<double> predicted = CriticalEigenvalue(system);
+  const std::complex<double> predicted = PredictedEigenvalue(system, flutter);
   if (!std::isfinite(predicted.real())) return;
   ModeIdentification found = IdentifyModes(tee.Samples(), spec.output_step);
   const IdentifiedMode* nearest = nullptr;
@@ -252,9 +256,10 @@ void ReportResponse(const SimulationSpec& spec, double velocity, const StateSpac
   }
   if (!nearest) return;
   const double difference = 100.0 * (nearest->sigma_per_s - predicted.real()) / std::abs(predicted.real());
-  out << std::setprecision(6) << "  least-damped eigenvalue  sigma = " << predicted.real()
+  out << std::setprecision(6) << (flutter ? "  flutter-branch eigenvalue" : "  least-damped eigenvalue  ")
+      << " sigma = " << predicted.real()
       << " 1/" << units.time << ", omega = " << predicted.imag() << " " << units.rate() << "\n"
-      << "  from the time history    sigma = " << nearest->sigma_per_s << " 1/" << units.time
+      << "  from the time history     sigma = " << nearest->sigma_per_s << " 1/" << units.time
       << ", omega = " << nearest->omega_rad_s << " " << units.rate() << "  (growth rate "
       << std::showpos << difference << std::noshowpos << " %, "
       << (nearest->sigma_per_s > 0 ? "grows" : "decays") << ")\n";
@@ -265,8 +270,9 @@ void RunSimulations(const Deck& deck, const std::vector<JobFit>& fits,
   for (const SimulationSpec& spec : deck.simulations) {
     const JobFit* fit = &FindFit(fits, spec.fit);
     double velocity = spec.velocity.value_or(0.0);
+    const Crossing* flutter = nullptr;
     if (spec.flutter_fraction) {
-      const Crossing* flutter = LowestFlutter(crossings, spec.fit);
+      flutter = LowestFlutter(crossings, spec.fit);
       if (!flutter) {
         throw NumericalError("simulation '" + spec.name + "' asks for " +
                              std::to_string(*spec.flutter_fraction) + " x the flutter speed of fit '" +
@@ -300,7 +306,7 @@ void RunSimulations(const Deck& deck, const std::vector<JobFit>& fits,
     const SolverStatistics stats =
         SimulateLti(system, InitialState(system, spec), nullptr, options, tee);
     writer.Finish(stats);
-    ReportResponse(spec, velocity, system, tee, stats, deck.plant.units, out);
+    ReportResponse(spec, velocity, system, flutter, tee, stats, deck.plant.units, out);
   }
 }
 
