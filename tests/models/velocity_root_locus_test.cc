@@ -10,6 +10,7 @@
 #include "models/fitting.h"
 #include "models/typical_section.h"
 #include "tests/models/benchmark_sections.h"
+#include "tests/models/roger_as_pade.h"
 
 namespace adam {
 namespace {
@@ -18,6 +19,7 @@ using test_cases::BenchmarkFitFrequencies;
 using test_cases::FlapSection;
 using test_cases::HodgesPierceSection;
 using test_cases::kBenchmarkDensity;
+using test_cases::RogerAsPade;
 using test_cases::Velocities;
 
 constexpr double kOmegaAlpha = 100.0;  // [rad/s], both benchmark sections
@@ -144,6 +146,23 @@ TEST(ComputeVelocityRootLocus, FlapSectionFitsWithinHalfPercentAsRecipePredictsA
               << flutter->frequency_rad_s << " rad/s, divergence " << divergence->speed
               << " m/s\n";
   }
+}
+
+TEST(ComputeVelocityRootLocus, RogerAndPadeFormsOfOneFunctionFlutterAtTheSameSpeed) {
+  const AeroelasticPlant plant = MakeTypicalSection(
+      HodgesPierceSection(CirculationModel::kJones), BenchmarkFitFrequencies());
+  const RogerFit roger = FitRogerLags(plant.tables[0], {0.0455, 0.3});
+  const FlutterOptions options = Options(20, 300, 10);
+  const Crossing roger_flutter =
+      *First(ComputeVelocityRootLocus(plant, roger, options), Crossing::Kind::kFlutter);
+  const VelocityRootLocus pade = ComputeVelocityRootLocus(plant, RogerAsPade(roger), options);
+  const Crossing* pade_flutter = First(pade, Crossing::Kind::kFlutter);
+  ASSERT_NE(pade_flutter, nullptr);
+  // Both crossings are refined to 1e-9 relative on V.
+  EXPECT_NEAR(pade_flutter->speed, roger_flutter.speed, 1e-8 * roger_flutter.speed);
+  EXPECT_NEAR(pade_flutter->frequency_rad_s, roger_flutter.frequency_rad_s, 1e-6);
+  EXPECT_EQ(pade_flutter->mode, roger_flutter.mode);
+  EXPECT_EQ(pade_flutter->fit_kind, "pade");
 }
 
 TEST(ComputeVelocityRootLocus, RejectsBadOptions) {

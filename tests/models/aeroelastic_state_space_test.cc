@@ -1,0 +1,230 @@
+#include "models/aeroelastic_state_space.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include <gtest/gtest.h>
+
+#include "engine/eigen_analysis.h"
+#include "engine/errors.h"
+#include "models/fitting.h"
+#include "models/typical_section.h"
+#include "tests/models/benchmark_sections.h"
+#include "tests/models/roger_as_pade.h"
+
+namespace adam {
+namespace {
+
+using Complex = std::complex<double>;
+using test_cases::BenchmarkFitFrequencies;
+using test_cases::FlapSection;
+using test_cases::HodgesPierceSection;
+using test_cases::kBenchmarkDensity;
+using test_cases::RogerAsPade;
+
+// Eigenvalues and transfer functions of these 8-12 state systems are computed to a few 1e-13
+// of their norm; the tolerances leave two orders for conditioning.
+constexpr double kRelativeTolerance = 1e-10;
+
+RogerFit FitRogerLags(const AeroTable& table, std::vector<double> lags) {
+  RogerOptions options;
+  options.lags = std::move(lags);
+  return FitRoger(table, options);
+}
+
+std::vector<Complex> SortedEigenvalues(const Eigen::MatrixXd& a) {
+  const Eigen::VectorXcd values = ComputeEigenvalues(a);
+  std::vector<Complex> sorted(values.data(), values.data() + values.size());
+  std::sort(sorted.begin(), sorted.end(), [](Complex x, Complex y) {
+    return x.imag() != y.imag() ? x.imag() < y.imag() : x.real() < y.real();
+  });
+  return sorted;
+}
+
+// FL-3 with the flap as a prescribed control surface: q = {h/b, alpha}, d = {beta}.
+AeroelasticPlant FlapAsControlSurface() {
+  const AeroelasticPlant full =
+      MakeTypicalSection(FlapSection(CirculationModel::kExact), BenchmarkFitFrequencies());
+  AeroelasticPlant plant = full;
+  ModalStructure& s = plant.structure;
+  const ModalStructure& f = full.structure;
+  s.coordinates = {f.coordinates[0], f.coordinates[1]};
+  s.control_surfaces = {f.coordinates[2]};
+  s.mass = f.mass.topLeftCorner(2, 2);
+  s.stiffness = f.stiffness.topLeftCorner(2, 2);
+  s.damping = Eigen::MatrixXd::Zero(2, 2);
+  s.structural_damping = Eigen::Vector2d(0.02, 0.03);
+  s.mass_sc = f.mass.topRightCorner(2, 1);
+  s.stiffness_sc = f.stiffness.topRightCorner(2, 1);
+  s.damping_sc = Eigen::Vector2d(3.0, -2.0);  // a made-up coupling, so that it is exercised
+  for (AeroTable& table : plant.tables) {
+    for (Eigen::MatrixXcd& q : table.matrices) q = q.topRows(2).eval();
+  }
+  return plant;
+}
+
+TEST(AeroelasticStateSpace, RogerAndPadeOfTheSameRationalFunctionShareEigenvalues) {
+  const AeroelasticPlant plant = MakeTypicalSection(
+      HodgesPierceSection(CirculationModel::kJones), BenchmarkFitFrequencies());
+  const RogerFit roger = FitRogerLags(plant.tables[0], {0.0455, 0.3});
+  const PadeFit pade = RogerAsPade(roger);
+  // The conversion is exact: both evaluate to the same Q(p).
+  const Complex p(0.05, 0.4);
+  EXPECT_LT((roger.Evaluate(p) - pade.Evaluate(p)).norm(), 1e-12 * roger.Evaluate(p).norm());
+  for (double velocity : {120.0, 217.0, 260.0}) {
+    const FlightCondition condition{kBenchmarkDensity, velocity};
+    const StateSpace roger_ss = BuildRogerStateSpace(plant.structure, plant.reference, roger, condition);
+    const StateSpace pade_ss = BuildPadeStateSpace(plant.structure, plant.reference, pade, condition);
+    ASSERT_EQ(roger_ss.num_states(), 8);  // [q; q'; 2 lags x 2]
+    ASSERT_EQ(pade_ss.num_states(), 8);   // degree max(2 + 2, 4) = 4 times 2
+    const auto a = SortedEigenvalues(roger_ss.A), b = SortedEigenvalues(pade_ss.A);
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      EXPECT_NEAR(std::abs(a[i] - b[i]), 0.0, kRelativeTolerance * std::abs(a[i]) + 1e-12)
+          << "V = " << velocity << ", eigenvalue " << a[i] << " vs " << b[i];
+    }
+  }
+}
+
+TEST(AeroelasticStateSpace, InVacuoWithStructuralDampingGivesEquivalentViscousRoots) {
+  ModalStructure structure;
+  structure.coordinates = {"bending", "torsion"};
+  structure.mass = Eigen::Vector2d(2.0, 0.5).asDiagonal();
+  structure.stiffness = Eigen::Vector2d(800.0, 2000.0).asDiagonal();
+  structure.structural_damping = Eigen::Vector2d(0.04, 0.1);
+  RogerFit fit;
+  fit.lags = {0.5};
+  fit.coefficients.assign(4, Eigen::MatrixXd::Ones(2, 2));  // irrelevant at rho = 0
+  const StateSpace dut = BuildRogerStateSpace(structure, AeroReference{}, fit, {0.0, 50.0});
+  const Eigen::VectorXcd values = ComputeEigenvalues(dut.A);
+  // g_i = 2 zeta_i: s = -zeta omega +- i omega sqrt(1 - zeta^2), omega = 20 and 63.2 rad/s.
+  for (int i = 0; i < 2; ++i) {
+    const double omega = std::sqrt(structure.stiffness(i, i) / structure.mass(i, i));
+    const double zeta = structure.structural_damping(i) / 2.0;
+    const Complex expected(-zeta * omega, omega * std::sqrt(1.0 - zeta * zeta));
+    EXPECT_NEAR((values.array() - expected).abs().minCoeff(), 0.0, kRelativeTolerance * omega);
+  }
+  // The lag roots sit at -beta V / b.
+  EXPECT_NEAR((values.array() - Complex(-25.0, 0.0)).abs().minCoeff(), 0.0, 1e-12);
+}
+
+TEST(AeroelasticStateSpace, ControlSurfaceTransferEqualsDirectFrequencyResponse) {
+  const AeroelasticPlant plant = FlapAsControlSurface();
+  const ModalStructure& s = plant.structure;
+  const double velocity = 200.0, omega = 55.0, b = plant.reference.semichord;
+  const FlightCondition condition{kBenchmarkDensity, velocity};
+  const double qa = condition.dynamic_pressure() * plant.reference.reference_area;
+  const Complex iw(0.0, omega), p = iw * b / velocity;
+  PadeOptions pade_options;
+  const std::vector<AeroFit> fits = {FitRogerLags(plant.tables[0], {0.1, 0.3, 0.8}),
+                                     FitPade(plant.tables[0], pade_options)};
+  for (const AeroFit& fit : fits) {
+    const Eigen::MatrixXcd q = std::visit([&](const auto& f) { return f.Evaluate(p); }, fit);
+    const Eigen::MatrixXcd dynamic = -omega * omega * s.mass + iw * s.TotalDamping() + s.stiffness -
+                                     qa * q.leftCols(2);
+    const Eigen::VectorXcd forcing =
+        qa * q.rightCols(1) - (-omega * omega * s.mass_sc + iw * s.damping_sc + s.stiffness_sc);
+    const Eigen::VectorXcd direct = dynamic.partialPivLu().solve(forcing);
+
+    const StateSpace dut = BuildAeroelasticStateSpace(s, plant.reference, fit, condition);
+    // u = [d; d'; d''; ...] for d = e^{i omega t}.
+    Eigen::VectorXcd u(dut.num_inputs());
+    for (int m = 0; m < dut.num_inputs(); ++m) u(m) = std::pow(iw, m);
+    const Eigen::MatrixXcd resolvent =
+        iw * Eigen::MatrixXcd::Identity(dut.num_states(), dut.num_states()) - dut.A;
+    const Eigen::VectorXcd y =
+        dut.C * resolvent.partialPivLu().solve(dut.B * u) + dut.D.cast<Complex>() * u;
+    const Eigen::VectorXcd expected =
+        (Eigen::VectorXcd(6) << direct, iw * direct, iw * iw * direct).finished();
+    EXPECT_LT((y - expected).norm(), kRelativeTolerance * expected.norm()) << FitKindName(fit);
+  }
+}
+
+TEST(AeroelasticStateSpace, NamesStatesInputsAndOutputs) {
+  const AeroelasticPlant plant = FlapAsControlSurface();
+  const RogerFit roger = FitRogerLags(plant.tables[0], {0.1, 0.3});
+  const StateSpace dut =
+      BuildRogerStateSpace(plant.structure, plant.reference, roger, {kBenchmarkDensity, 100.0});
+  EXPECT_EQ(dut.state_names,
+            (std::vector<std::string>{"q:h/b", "q:alpha", "qdot:h/b", "qdot:alpha", "lag1:h/b",
+                                      "lag1:alpha", "lag2:h/b", "lag2:alpha", "lag1:beta",
+                                      "lag2:beta"}));
+  EXPECT_EQ(dut.input_names, (std::vector<std::string>{"d:beta", "ddot:beta", "dddot:beta"}));
+  EXPECT_EQ(dut.output_names, (std::vector<std::string>{"q:h/b", "q:alpha", "qdot:h/b",
+                                                        "qdot:alpha", "qddot:h/b",
+                                                        "qddot:alpha"}));
+  EXPECT_GT(dut.D.bottomRows(2).cwiseAbs().maxCoeff(), 0.0);  // q'' feels d'' directly
+
+  PadeOptions options;
+  const StateSpace pade = BuildPadeStateSpace(plant.structure, plant.reference,
+                                              FitPade(plant.tables[0], options),
+                                              {kBenchmarkDensity, 100.0});
+  ASSERT_EQ(pade.num_states(), 8);  // degree 4 x 2 coordinates
+  EXPECT_EQ(pade.state_names.back(), "q(3):alpha");
+  // The right-hand polynomial is of degree 4 (N4 and D2 times M_sc s^2), so d .. d''''.
+  EXPECT_EQ(pade.input_names, (std::vector<std::string>{"d:beta", "ddot:beta", "dddot:beta",
+                                                        "d(3):beta", "d(4):beta"}));
+}
+
+TEST(AeroelasticStateSpace, SingularMassMatrixIsReportedWithRcond) {
+  const AeroelasticPlant plant = MakeTypicalSection(
+      HodgesPierceSection(CirculationModel::kJones), BenchmarkFitFrequencies());
+  RogerFit roger = FitRogerLags(plant.tables[0], {0.0455, 0.3});
+  const FlightCondition condition{kBenchmarkDensity, 150.0};
+  const double b_over_v = plant.reference.semichord / condition.velocity;
+  // A2 that cancels the structural mass exactly at this flight condition.
+  roger.coefficients[2] = plant.structure.mass / (condition.dynamic_pressure() *
+                                                  plant.reference.reference_area * b_over_v *
+                                                  b_over_v);
+  try {
+    BuildRogerStateSpace(plant.structure, plant.reference, roger, condition);
+    FAIL() << "expected NumericalError";
+  } catch (const NumericalError& e) {
+    const std::string message = e.what();
+    EXPECT_NE(message.find("Roger state space: mass matrix M - q_dyn A_ref (b/V)^2 A2 is "
+                           "singular (rcond "),
+              std::string::npos)
+        << message;
+    EXPECT_NE(message.find("at V = 150"), std::string::npos) << message;
+  }
+  // A Pade numerator of higher degree than D(p) M whose leading matrix vanishes.
+  PadeFit pade;
+  pade.numerator_order = 3;
+  pade.denominator_order = 0;
+  pade.denominator = Eigen::VectorXd::Ones(1);
+  pade.numerator.assign(4, Eigen::MatrixXd::Zero(2, 2));
+  try {
+    BuildPadeStateSpace(plant.structure, plant.reference, pade, condition);
+    FAIL() << "expected NumericalError";
+  } catch (const NumericalError& e) {
+    EXPECT_NE(std::string(e.what()).find("Pade state space: leading matrix P3 of the polynomial "
+                                         "equation is singular (rcond 0)"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+TEST(AeroelasticStateSpace, RejectsMismatchedFitAndFlightCondition) {
+  const AeroelasticPlant plant = MakeTypicalSection(
+      HodgesPierceSection(CirculationModel::kJones), BenchmarkFitFrequencies());
+  RogerFit roger = FitRogerLags(plant.tables[0], {0.0455, 0.3});
+  EXPECT_THROW(BuildRogerStateSpace(plant.structure, plant.reference, roger, {1.0, 0.0}),
+               std::invalid_argument);
+  roger.coefficients[3] = Eigen::MatrixXd::Zero(3, 3);
+  try {
+    BuildRogerStateSpace(plant.structure, plant.reference, roger, {1.0, 100.0});
+    FAIL() << "expected std::invalid_argument";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "Roger state space: A3 is 3x3, expected 2x2 (2 coordinates, 0 control "
+                           "surfaces)");
+  }
+}
+
+TEST(DerivativeName, CountsDots) {
+  EXPECT_EQ(DerivativeName("q", 0), "q");
+  EXPECT_EQ(DerivativeName("q", 2), "qddot");
+  EXPECT_EQ(DerivativeName("d", 5), "d(5)");
+}
+
+}  // namespace
+}  // namespace adam
