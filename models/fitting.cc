@@ -130,12 +130,7 @@ class ScaledLeastSquares {
   Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr_;
 };
 
-// Rows [Re; Im] of a complex column: k-th equation in row k, its imaginary part in K + k.
-Eigen::VectorXd Stack(const Eigen::VectorXcd& v) {
-  Eigen::VectorXd stacked(2 * v.size());
-  stacked << v.real(), v.imag();
-  return stacked;
-}
+// Rows [Re; Im]: the k-th equation in row k, its imaginary part in row K + k.
 Eigen::MatrixXd Stack(const Eigen::MatrixXcd& m) {
   Eigen::MatrixXd stacked(2 * m.rows(), m.cols());
   stacked << m.real(), m.imag();
@@ -220,7 +215,8 @@ Eigen::MatrixXcd PowerColumns(const Eigen::VectorXcd& z, int first, int last) {
 // One element's denominator (1, d_1 .. d_d) from Levy's linearisation plus Sanathanan-Koerner
 // iterations: minimise sum_k |N(z_k) - Q_k D(z_k)|^2 / |D_prev(z_k)|^2 over N and D. Returns
 // false when the element does not determine a denominator of this order (it is an exact
-// rational function of lower order, e.g. a polynomial).
+// rational function of lower order, e.g. a polynomial) or an iterate vanishes at a tabulated
+// k; such an element is left out of the average.
 bool FitElementDenominator(const PadeProblem& problem, const Eigen::VectorXcd& q, double q0,
                            int iterations, Eigen::VectorXd* denominator) {
   const int nn = problem.num_numerator_unknowns();
@@ -230,18 +226,18 @@ bool FitElementDenominator(const PadeProblem& problem, const Eigen::VectorXcd& q
       -(q.asDiagonal() * PowerColumns(problem.z, 1, problem.d));
   const Eigen::VectorXcd rhs = q.array() - (problem.fixed_n0 ? q0 : 0.0);
 
+  Eigen::MatrixXcd system(q.size(), nn + problem.d);
+  system << numerator_columns, denominator_columns;
+
   Eigen::VectorXd coefficients = Eigen::VectorXd::Zero(problem.d + 1);
   coefficients(0) = 1.0;
   for (int iteration = 0; iteration <= iterations; ++iteration) {
     const Eigen::VectorXd weight =
         EvaluatePolynomial(coefficients, problem.z).cwiseAbs().cwiseInverse();
     if (!weight.allFinite()) return false;
-    Eigen::MatrixXcd system(q.size(), nn + problem.d);
-    system << numerator_columns, denominator_columns;
-    const ScaledLeastSquares solver(Stack(Eigen::MatrixXcd(weight.asDiagonal() * system)));
+    const ScaledLeastSquares solver(Stack(weight.asDiagonal() * system));
     if (!solver.full_rank()) return false;
-    const Eigen::VectorXd x =
-        solver.Solve(Stack(Eigen::VectorXcd(weight.asDiagonal() * rhs)));
+    const Eigen::VectorXd x = solver.Solve(Stack(weight.asDiagonal() * rhs)).col(0);
     coefficients.tail(problem.d) = x.tail(problem.d);
   }
   *denominator = coefficients;
