@@ -1,6 +1,11 @@
+# The CLI's commands are a library so that tests can drive them in process; main.cc only maps
+# errors to exit codes.
 file(GLOB ADAM_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cc)
-add_executable(adam ${ADAM_CLI_SOURCES})
-target_link_libraries(adam PRIVATE adam_inputs adam_outputs)
+list(REMOVE_ITEM ADAM_CLI_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/cli/main.cc)
+add_library(adam_cli ${ADAM_CLI_SOURCES})
+target_link_libraries(adam_cli PUBLIC adam_inputs adam_outputs)
+add_executable(adam cli/main.cc)
+target_link_libraries(adam PRIVATE adam_cli)
 
 file(GLOB ADAM_BENCHMARKS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/*.cc)
 foreach(bench_source ${ADAM_BENCHMARKS})

@@ -1,0 +1,108 @@
+// Time histories confirm the root locus: a CVODE simulation of the Roger state space of the
+// Hodges & Pierce section (BENCHMARKS TS-HP, exact Theodorsen) decays at 0.95 V_f and grows at
+// 1.05 V_f, at the rate of the flutter branch's eigenvalue.
+#include <cmath>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "engine/response_identification.h"
+#include "engine/simulator.h"
+#include "models/aeroelastic_state_space.h"
+#include "models/fitting.h"
+#include "models/typical_section.h"
+#include "models/velocity_root_locus.h"
+
+namespace adam {
+namespace {
+
+class RecordingSink : public OutputSink {
+ public:
+  explicit RecordingSink(int columns) : columns_(columns) {}
+  void Append(double, const Eigen::VectorXd&, const Eigen::VectorXd& y) override {
+    rows_.push_back(y.head(columns_));
+  }
+  Eigen::MatrixXd Samples() const {
+    Eigen::MatrixXd m(rows_.size(), columns_);
+    for (size_t i = 0; i < rows_.size(); ++i) m.row(i) = rows_[i].transpose();
+    return m;
+  }
+
+ private:
+  int columns_;
+  std::vector<Eigen::VectorXd> rows_;
+};
+
+std::complex<double> NearestEigenvalue(const Eigen::MatrixXd& A, std::complex<double> target) {
+  Eigen::EigenSolver<Eigen::MatrixXd> eig(A, false);
+  std::complex<double> best = eig.eigenvalues()(0);
+  for (const auto& s : eig.eigenvalues()) {
+    if (std::abs(s - target) < std::abs(best - target)) best = s;
+  }
+  return best;
+}
+
+class FlutterTimeHistoryTest : public ::testing::TestWithParam<double> {};
+
+TEST_P(FlutterTimeHistoryTest, GrowthRateMatchesFlutterEigenvalue) {
+  TypicalSectionParameters section;  // defaults: the Hodges & Pierce section
+  section.mass_ratio = 20.0;
+  section.a = -0.2;
+  section.x_alpha = 0.1;
+  section.r_alpha_squared = 0.24;
+  section.omega_h = 40.0;
+  section.omega_alpha = 100.0;
+  const AeroelasticPlant plant = MakeTypicalSection(
+      section, {0, 0.02, 0.05, 0.1, 0.15, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 1, 1.2, 1.5, 2, 2.5, 3});
+  RogerOptions roger;
+  roger.lags = {0.1, 0.3, 0.8};
+  const AeroFit fit = FitRoger(plant.tables[0], roger);
+
+  FlutterOptions options;
+  options.density = 1.225;
+  for (double v = 100.0; v <= 260.0; v += 5.0) options.velocities.push_back(v);
+  const VelocityRootLocus locus = ComputeVelocityRootLocus(plant, fit, options);
+  const Crossing* flutter = nullptr;
+  for (const Crossing& c : locus.crossings) {
+    if (c.kind == Crossing::Kind::kFlutter && c.destabilizing) flutter = &c;
+  }
+  ASSERT_NE(flutter, nullptr);
+
+  const double fraction = GetParam();
+  const StateSpace dut = BuildAeroelasticStateSpace(plant.structure, plant.reference, fit,
+                                                    {1.225, fraction * flutter->speed});
+  const std::complex<double> predicted = NearestEigenvalue(dut.A, flutter->eigenvalue);
+
+  Eigen::VectorXd x0 = Eigen::VectorXd::Zero(dut.num_states());
+  x0(1) = M_PI / 180.0;  // alpha = 1 deg ("q:alpha" is the second state)
+  ASSERT_EQ(dut.state_names[1], "q:alpha");
+  SimulationOptions sim;
+  sim.t_final = 1.0;  // about 10 flutter cycles
+  sim.output_step = 1e-3;
+  sim.rtol = 1e-8;
+  sim.atol = 1e-12;
+  RecordingSink sink(plant.structure.num_structural());
+  SimulateLti(dut, x0, nullptr, sim, sink);
+
+  const ModeIdentification modes = IdentifyModes(sink.Samples(), sim.output_step);
+  const IdentifiedMode* nearest = nullptr;
+  for (const IdentifiedMode& m : modes.modes) {
+    const std::complex<double> s(m.sigma_per_s, m.omega_rad_s);
+    if (!nearest || std::abs(s - predicted) <
+                        std::abs(std::complex<double>(nearest->sigma_per_s, nearest->omega_rad_s) -
+                                 predicted)) {
+      nearest = &m;
+    }
+  }
+  ASSERT_NE(nearest, nullptr);
+  // The requirement: the measured growth rate within 1 % of Re(s).
+  EXPECT_NEAR(nearest->sigma_per_s, predicted.real(), 0.01 * std::abs(predicted.real()));
+  EXPECT_NEAR(nearest->omega_rad_s, predicted.imag(), 1e-3 * predicted.imag());
+  EXPECT_EQ(nearest->sigma_per_s > 0, fraction > 1.0);
+}
+
+INSTANTIATE_TEST_SUITE_P(BelowAndAboveFlutter, FlutterTimeHistoryTest,
+                         ::testing::Values(0.95, 1.05));
+
+}  // namespace
+}  // namespace adam

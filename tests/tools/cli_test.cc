@@ -1,0 +1,146 @@
+// The adam CLI end to end: the generator writes a deck the reader accepts, the job reproduces
+// the published flutter points, and every failure maps to its exit code without leaving a
+// result file behind.
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "inputs/deck.h"
+#include "models/fitting.h"
+#include "models/velocity_root_locus.h"
+
+namespace adam {
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::string kAdam = std::string(ADAM_BINARY_DIR) + "/tools/adam";
+
+struct CommandResult {
+  int exit_code = -1;
+  std::string output;  // stdout and stderr together
+};
+
+CommandResult RunAdam(const std::string& arguments, const fs::path& dir) {
+  const fs::path log = dir / "adam.log";
+  const std::string command =
+      "cd '" + dir.string() + "' && '" + kAdam + "' " + arguments + " > '" + log.string() + "' 2>&1";
+  const int status = std::system(command.c_str());
+  CommandResult result;
+  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  std::ifstream in(log);
+  std::stringstream text;
+  text << in.rdbuf();
+  result.output = text.str();
+  return result;
+}
+
+class CliTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("adam_cli_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  fs::path dir_;
+};
+
+// Hodges & Pierce (BENCHMARKS TS-HP) with Jones' C(k): Q is exactly of Roger form with lags
+// 0.0455 and 0.3, so the root locus must give the book's numbers to their 4-5 printed digits.
+TEST_F(CliTest, GeneratedJonesSectionReproducesHodgesPierceFlutter) {
+  const CommandResult generated = RunAdam(
+      "generate typical-section --preset hodges-pierce --circulation jones "
+      "--roger-lags 0.0455,0.3 -o jones.yaml",
+      dir_);
+  ASSERT_EQ(generated.exit_code, 0) << generated.output;
+  const Deck deck = ReadDeck((dir_ / "jones.yaml").string());
+
+  RogerOptions roger;
+  roger.lags = {0.0455, 0.3};
+  const AeroFit fit = FitRoger(deck.plant.tables[0], roger);
+  FlutterOptions options;
+  options.density = deck.flutter->density;
+  options.velocities = deck.flutter->velocities;
+  const VelocityRootLocus locus = ComputeVelocityRootLocus(deck.plant, fit, options, "roger");
+
+  const double b_omega_alpha = 1.0 * 100.0;  // b = 1 m, omega_alpha = 100 rad/s (the preset)
+  int flutter = 0, divergence = 0;
+  for (const Crossing& c : locus.crossings) {
+    if (c.kind == Crossing::Kind::kFlutter && c.destabilizing) {
+      ++flutter;
+      EXPECT_NEAR(c.speed / b_omega_alpha, 2.1704, 0.5e-4);          // 4 digits, H&P Fig. 5.20
+      EXPECT_NEAR(c.frequency_rad_s / 100.0, 0.6443, 0.5e-4);        // H&P Fig. 5.21
+    }
+    if (c.kind == Crossing::Kind::kDivergence) {
+      ++divergence;
+      EXPECT_NEAR(c.speed / b_omega_alpha, std::sqrt(20.0 * 0.24 / 0.6), 1e-6);  // closed form
+    }
+  }
+  EXPECT_EQ(flutter, 1);
+  EXPECT_EQ(divergence, 1);
+}
+
+TEST_F(CliTest, RunWritesResultFileAndJsonTable) {
+  ASSERT_EQ(RunAdam("generate typical-section --preset hodges-pierce --v-count 60 -o hp.yaml", dir_)
+                .exit_code,
+            0);
+  const CommandResult run = RunAdam("run hp.yaml -o result.h5 --json table.json", dir_);
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_TRUE(fs::exists(dir_ / "result.h5"));
+  EXPECT_NE(run.output.find("flutter"), std::string::npos);
+  EXPECT_NE(run.output.find("grows"), std::string::npos);   // the 1.05 V_f time history
+  EXPECT_NE(run.output.find("decays"), std::string::npos);  // the 0.95 V_f time history
+  std::ifstream json(dir_ / "table.json");
+  std::stringstream text;
+  text << json.rdbuf();
+  for (const char* key : {"\"crossings\"", "\"kind\": \"flutter\"", "\"method\": \"p-k\"",
+                          "\"method\": \"root-locus\"", "\"speed_unit\": \"m/s\"",
+                          "\"direction\": \"destabilizing\"", "\"frequency_rad_s\""}) {
+    EXPECT_NE(text.str().find(key), std::string::npos) << key << " missing from\n" << text.str();
+  }
+}
+
+TEST_F(CliTest, UsageErrorsExitWithTwo) {
+  EXPECT_EQ(RunAdam("", dir_).exit_code, 2);
+  const CommandResult unknown = RunAdam("fluter deck.yaml", dir_);
+  EXPECT_EQ(unknown.exit_code, 2);
+  EXPECT_NE(unknown.output.find("unknown command 'fluter'"), std::string::npos) << unknown.output;
+  EXPECT_EQ(RunAdam("run a.yaml b.yaml", dir_).exit_code, 2);
+  EXPECT_EQ(RunAdam("run --frobnicate a.yaml", dir_).exit_code, 2);
+  EXPECT_EQ(RunAdam("--help", dir_).exit_code, 0);
+  EXPECT_EQ(RunAdam("flutter --help", dir_).exit_code, 0);
+}
+
+TEST_F(CliTest, MissingDeckExitsWithTwoAndNamesIt) {
+  const CommandResult run = RunAdam("run nowhere.yaml -o out.h5", dir_);
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_NE(run.output.find("nowhere.yaml"), std::string::npos) << run.output;
+  EXPECT_FALSE(fs::exists(dir_ / "out.h5"));
+}
+
+// A simulation at a fraction of a flutter speed that the sweep never reaches is an analysis
+// failure: exit 1, and no result file that looks complete.
+TEST_F(CliTest, AnalysisFailureExitsWithOneAndLeavesNoFile) {
+  ASSERT_EQ(RunAdam("generate typical-section --preset hodges-pierce --v-max 150 --v-count 20 "
+                    "-o slow.yaml",
+                    dir_)
+                .exit_code,
+            0);
+  const CommandResult run = RunAdam("run slow.yaml -o slow.h5", dir_);
+  EXPECT_EQ(run.exit_code, 1) << run.output;
+  EXPECT_NE(run.output.find("no flutter crossing"), std::string::npos) << run.output;
+  for (const auto& entry : fs::directory_iterator(dir_)) {
+    EXPECT_EQ(entry.path().string().find(".h5"), std::string::npos) << entry.path();
+  }
+}
+
+}  // namespace
+}  // namespace adam
