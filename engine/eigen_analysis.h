@@ -1,10 +1,15 @@
 #pragma once
 // Eigenvalues and right eigenvectors of a real square matrix.
 //
-// Two backends compute the same decomposition: LAPACK dgeev (the default; measured faster than
-// Eigen::EigenSolver by tools/bench/bench_eigen.cc at 100 and 400 states with OpenBLAS) and
-// Eigen's EigenSolver. Neither sorts: the order is whatever the Hessenberg QR produces, so
-// callers that follow eigenvalues over a parameter must match them (engine/root_locus.h).
+// Two backends compute the same decomposition: LAPACK dgeev (the default) and Eigen's
+// EigenSolver. Measured by tools/bench/bench_eigen.cc (OpenBLAS, 2 shared and busy cores),
+// with eigenvectors: at 100 states Eigen took 0.5-1.1 times LAPACK's time, at 400 states LAPACK
+// was 2.3-3.4 times faster. LAPACK is also the accurate one on badly scaled matrices: dgeev
+// balances first, EigenSolver does not, and on a Pade companion form (states q .. q''' of very
+// different size) EigenSolver's eigenvalues were off by 3e-9 relative where dgeev's agree with
+// the equivalent Roger form to 1e-12. Neither sorts: the order is whatever the Hessenberg QR
+// produces, so callers that follow eigenvalues over a parameter must match them
+// (engine/root_locus.h).
 #include <Eigen/Dense>
 
 namespace adam {

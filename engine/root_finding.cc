@@ -39,9 +39,14 @@ BracketedRoot FindBracketedRoot(const std::function<double(double)>& f, double l
     const double width = std::abs(t - s);
     double r = (ws * t - wt * s) / (ws - wt);
     // Regula falsi that has not halved the bracket in two steps is stalling: bisect.
-    if (width > 0.5 * width_two_steps_ago || !(r > std::min(s, t) && r < std::max(s, t))) {
-      r = 0.5 * (s + t);
-    }
+    const bool stalled = evaluations > 2 && width > 0.5 * width_two_steps_ago;
+    if (stalled || !(r > std::min(s, t) && r < std::max(s, t))) r = 0.5 * (s + t);
+    // Keep at least half the tolerance from either end (as Brent does), so that a converged
+    // iterate closes the bracket on the next step instead of creeping up on one end.
+    const double margin = 0.5 * BracketTolerance(s, t, relative_tolerance);
+    const double direction = t > s ? 1.0 : -1.0;
+    if (std::abs(r - s) < margin) r = s + direction * margin;
+    if (std::abs(t - r) < margin) r = t - direction * margin;
     width_two_steps_ago = width_one_step_ago;
     width_one_step_ago = width;
     const double fr = f(r);

@@ -274,6 +274,8 @@ std::vector<RootCrossing> FindCrossings(EigenSampler* sampler, const RootLocusOp
       const double f_z = StabilityFunction(z.values(b), options.boundary);
       if ((f_a > 0.0) == (f_z > 0.0)) continue;
       if (std::max(std::abs(f_a), std::abs(f_z)) <= noise) continue;
+      // The lower member of a pair that stays complex is never reported: do not refine it.
+      if (a.values(b).imag() < 0.0 && z.values(b).imag() < 0.0) continue;
       RootCrossing crossing;
       if (RefineCrossing(sampler, options, static_cast<int>(b), a, z, &crossing)) {
         crossings.push_back(std::move(crossing));

@@ -70,7 +70,8 @@ TEST_P(EigenBackendTest, RejectsNonSquareAndNonFinite) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Backends, EigenBackendTest,
-                         ::testing::Values(EigenBackend::kLapack, EigenBackend::kEigen));
+                         ::testing::Values(EigenBackend::kLapack,
+                                           EigenBackend::kEigen));
 
 TEST(EigenDecomposition, BackendsAgree) {
   const Eigen::MatrixXd a = RandomMatrix(80, 3);

@@ -16,7 +16,7 @@ TEST(FindBracketedRoot, SolvesDottieNumberToTolerance) {
   auto f = [](double x) { return std::cos(x) - x; };
   const BracketedRoot dut = FindBracketedRoot(f, 0.0, 1.0, f(0.0), f(1.0), kTolerance);
   EXPECT_NEAR(dut.x, 0.739085133215160642, 2 * kTolerance);
-  EXPECT_LT(dut.evaluations, 20);  // Illinois is superlinear here
+  EXPECT_LE(dut.evaluations, 10);  // Illinois is superlinear here (bisection would need 40)
 }
 
 TEST(FindBracketedRoot, HighlyCurvedFunctionStillConvergesNoSlowerThanBisection) {
