@@ -4,12 +4,12 @@
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
 #include <sundials/sundials_linearsolver.h>
-#include <sunlinsol/sunlinsol_dense.h>
 #include <sunlinsol/sunlinsol_klu.h>
 #include <sunmatrix/sunmatrix_dense.h>
 #include <sunmatrix/sunmatrix_sparse.h>
 
 #include <Eigen/Eigenvalues>
+#include <Eigen/LU>
 #include <Eigen/SparseCore>
 
 #include <algorithm>
@@ -228,7 +228,7 @@ struct ModalSolver {
 
 extern "C" {
 SUNLinearSolver_Type ModalGetType(SUNLinearSolver) { return SUNLINEARSOLVER_MATRIX_EMBEDDED; }
-SUNLinearSolver_ID ModalGetId(SUNLinearSolver) { return SUNLINEARSOLVER_CUSTOM; }
+SUNLinearSolver_ID CustomGetId(SUNLinearSolver) { return SUNLINEARSOLVER_CUSTOM; }
 int ModalSolve(SUNLinearSolver S, SUNMatrix, N_Vector x, N_Vector b, realtype) {
   return static_cast<ModalSolver*>(S->content)
       ->Solve(N_VGetArrayPointer(b), N_VGetArrayPointer(x));
@@ -236,7 +236,7 @@ int ModalSolve(SUNLinearSolver S, SUNMatrix, N_Vector x, N_Vector b, realtype) {
 // The modal solve is exact, so CVODE's weights do not change it; accepting them spares CVODE
 // the weighted mean it would otherwise compute at every solve to rescale an iterative tolerance.
 int ModalSetScalingVectors(SUNLinearSolver, N_Vector, N_Vector) { return SUNLS_SUCCESS; }
-int ModalFree(SUNLinearSolver S) {
+int CustomFree(SUNLinearSolver S) {
   S->content = nullptr;   // owned by the C++ side
   SUNLinSolFreeEmpty(S);
   return SUNLS_SUCCESS;
@@ -248,10 +248,47 @@ LinearSolverPtr MakeModalLinearSolver(ModalSolver* content, SUNContext ctx) {
   if (!solver) throw NumericalError("CVODE setup failed: SUNLinSolNewEmpty returned null");
   solver->content = content;
   solver->ops->gettype = ModalGetType;
-  solver->ops->getid = ModalGetId;
+  solver->ops->getid = CustomGetId;
   solver->ops->solve = ModalSolve;
   solver->ops->setscalingvectors = ModalSetScalingVectors;
-  solver->ops->free = ModalFree;
+  solver->ops->free = CustomFree;
+  return solver;
+}
+
+// Dense LU of I - gamma A with Eigen (blocked, vectorised): Debian's SUNLinSol_Dense, like the
+// rest of its SUNDIALS build, is compiled without optimisation and was 20x slower at n = 100.
+struct DenseLu {
+  Eigen::Index n = 0;
+  Eigen::PartialPivLU<Eigen::MatrixXd> lu;
+};
+
+extern "C" {
+SUNLinearSolver_Type DenseLuGetType(SUNLinearSolver) { return SUNLINEARSOLVER_DIRECT; }
+int DenseLuSetup(SUNLinearSolver S, SUNMatrix M) {
+  auto* self = static_cast<DenseLu*>(S->content);
+  self->lu.compute(Eigen::Map<const Eigen::MatrixXd>(SUNDenseMatrix_Data(M), self->n, self->n));
+  // Partial pivoting meets an exactly zero pivot only for a singular matrix: recoverable, CVODE
+  // retries with a smaller step (a new gamma).
+  return (self->lu.matrixLU().diagonal().array() == 0.0).any() ? SUNLS_LUFACT_FAIL
+                                                               : SUNLS_SUCCESS;
+}
+int DenseLuSolve(SUNLinearSolver S, SUNMatrix, N_Vector x, N_Vector b, realtype) {
+  auto* self = static_cast<DenseLu*>(S->content);
+  Eigen::Map<Eigen::VectorXd>(N_VGetArrayPointer(x), self->n) =
+      self->lu.solve(Eigen::Map<const Eigen::VectorXd>(N_VGetArrayPointer(b), self->n));
+  return SUNLS_SUCCESS;
+}
+}
+
+LinearSolverPtr MakeDenseLuLinearSolver(DenseLu* content, SUNContext ctx) {
+  LinearSolverPtr solver(SUNLinSolNewEmpty(ctx));
+  if (!solver) throw NumericalError("CVODE setup failed: SUNLinSolNewEmpty returned null");
+  solver->content = content;
+  solver->ops->gettype = DenseLuGetType;
+  solver->ops->getid = CustomGetId;
+  solver->ops->setup = DenseLuSetup;
+  solver->ops->solve = DenseLuSolve;
+  solver->ops->free = CustomFree;
   return solver;
 }
 
@@ -304,6 +341,7 @@ struct Problem {
   std::string description;
   std::optional<ModalDecomposition> modal;
   std::optional<SparseMatrix> sparse_a;   // set when A is sparse: RHS product and KLU
+  std::vector<sunindextype> sparse_diagonal;   // position of A(j, j) in sparse_a's values
 };
 
 // One CVODE integration: owns the SUNDIALS objects (destroyed in reverse order: CVODE memory
@@ -403,12 +441,13 @@ class Integration {
       case LinearSolverKind::kAuto:
         matrix_.reset(SUNDenseMatrix(n, n, ctx));
         if (!matrix_) throw NumericalError("CVODE setup failed: SUNDenseMatrix returned null");
-        linear_solver_.reset(SUNLinSol_Dense(state_.get(), matrix_.get(), ctx));
+        dense_lu_.n = n;
+        linear_solver_ = MakeDenseLuLinearSolver(&dense_lu_, ctx);
         break;
     }
     if (!linear_solver_) throw NumericalError("CVODE setup failed: linear solver returned null");
     Check(CVodeSetLinearSolver(mem, linear_solver_.get(), matrix_.get()), "CVodeSetLinearSolver");
-    Check(CVodeSetJacFn(mem, &Integration::Jacobian), "CVodeSetJacFn");
+    Check(CVodeSetLinSysFn(mem, &Integration::LinearSystem), "CVodeSetLinSysFn");
     Check(CVodeSetJacEvalFrequency(mem, kNeverReevaluateJacobian), "CVodeSetJacEvalFrequency");
   }
 
@@ -468,15 +507,26 @@ class Integration {
     }
   }
 
-  static int Jacobian(realtype, N_Vector, N_Vector, SUNMatrix J, void* user_data, N_Vector,
-                      N_Vector, N_Vector) {
-    auto* self = static_cast<Integration*>(user_data);
-    if (SUNMatGetID(J) == SUNMATRIX_SPARSE) {
-      CopyIntoSunSparse(*self->problem_.sparse_a, J);
+  // Forms I - gamma A directly (CVODE's default would copy a saved J and scale it with the
+  // unoptimised Debian matrix kernels). A is constant, so "re-evaluating J" when CVODE asks
+  // (jok false: first call, after a reinit or a convergence failure) is taking A again; it
+  // is reported through jcur, which CVODE counts as a Jacobian evaluation.
+  static int LinearSystem(realtype, N_Vector, N_Vector, SUNMatrix M, booleantype jok,
+                          booleantype* jcur, realtype gamma, void* user_data, N_Vector, N_Vector,
+                          N_Vector) {
+    const Problem& problem = static_cast<Integration*>(user_data)->problem_;
+    if (SUNMatGetID(M) == SUNMATRIX_SPARSE) {
+      CopyIntoSunSparse(*problem.sparse_a, M);
+      double* values = SUNSparseMatrix_Data(M);
+      Eigen::Map<Eigen::ArrayXd>(values, problem.sparse_a->nonZeros()) *= -gamma;
+      for (const sunindextype k : problem.sparse_diagonal) values[k] += 1.0;
     } else {
-      const Eigen::MatrixXd& A = self->problem_.system.A;
-      std::memcpy(SUNDenseMatrix_Data(J), A.data(), sizeof(double) * A.size());
+      const Eigen::MatrixXd& A = problem.system.A;
+      Eigen::Map<Eigen::MatrixXd> m(SUNDenseMatrix_Data(M), A.rows(), A.cols());
+      m = -gamma * A;
+      m.diagonal().array() += 1.0;
     }
+    *jcur = jok ? SUNFALSE : SUNTRUE;
     return 0;
   }
 
@@ -493,6 +543,7 @@ class Integration {
   std::string last_message_;
   SolverStatistics totals_;   // of the finished (re)initialisations
   ModalSolver modal_solver_;
+  DenseLu dense_lu_;
   ContextPtr context_;
   VectorPtr state_;
   MatrixPtr matrix_;
@@ -539,7 +590,14 @@ void Simulator::Impl::ChooseLinearSolver() {
   }
   p.description = KindName(p.kind);
   if (!refusal.empty()) p.description += " (modal refused: " + refusal + ")";
-  if (sparse || p.kind == LinearSolverKind::kKlu) p.sparse_a = SparseWithDiagonal(A);
+  if (sparse || p.kind == LinearSolverKind::kKlu) {
+    p.sparse_a = SparseWithDiagonal(A);
+    for (Eigen::Index j = 0; j < A.cols(); ++j) {
+      const sunindextype* begin = p.sparse_a->innerIndexPtr() + p.sparse_a->outerIndexPtr()[j];
+      const sunindextype* end = p.sparse_a->innerIndexPtr() + p.sparse_a->outerIndexPtr()[j + 1];
+      p.sparse_diagonal.push_back(std::lower_bound(begin, end, j) - p.sparse_a->innerIndexPtr());
+    }
+  }
 }
 
 Eigen::Index Simulator::Impl::NumOutputIntervals() const {
