@@ -32,8 +32,11 @@ std::string FrequencyText(double omega_rad_s, const UnitSystem& units) {
 }  // namespace
 
 int InVacuoModes::DominantMode(const Eigen::VectorXcd& q, Measure measure) const {
-  Eigen::VectorXd share = (modal_projector_.cast<std::complex<double>>() * q).cwiseAbs();
-  if (measure == Measure::kStrain) share = share.cwiseProduct(frequencies_rad_s);
+  const Eigen::VectorXd amplitude =
+      (modal_projector_.cast<std::complex<double>>() * q).cwiseAbs();
+  const Eigen::VectorXd share = measure == Measure::kStrain
+                                    ? Eigen::VectorXd(amplitude.cwiseProduct(frequencies_rad_s))
+                                    : amplitude;
   Eigen::Index i = 0;
   share.maxCoeff(&i);
   return static_cast<int>(i);
@@ -49,10 +52,16 @@ InVacuoModes ComputeInVacuoModes(const ModalStructure& structure, const UnitSyst
         << stiffness.rows() << "x" << stiffness.cols() << " for " << n << " coordinates";
     throw std::invalid_argument(msg.str());
   }
+  // The generalized solver reduces with a Cholesky factor of M without reporting its failure.
+  const Eigen::LLT<Eigen::MatrixXd> mass_cholesky(mass);
+  const std::string not_positive = DescribeNotPositiveDefinite(mass);
+  if (mass_cholesky.info() != Eigen::Success || !not_positive.empty()) {
+    throw NumericalError("in-vacuo modes: mass " + not_positive);
+  }
   Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> solver(stiffness, mass);
   if (solver.info() != Eigen::Success) {
-    throw NumericalError("in-vacuo modes: mass matrix is not positive definite (" +
-                         DescribeNotPositiveDefinite(mass) + ")");
+    throw NumericalError("in-vacuo modes: the generalized eigensolver for K phi = omega^2 M phi "
+                         "failed");
   }
   InVacuoModes modes;
   modes.frequencies_rad_s = solver.eigenvalues().cwiseMax(0.0).cwiseSqrt();
