@@ -12,6 +12,11 @@ option(ADAM_WERROR "Treat warnings as errors" OFF)
 option(ADAM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
+# GCC 12's middle-end -Wuse-after-free fires inside Eigen's aligned allocator (Memory.h) after
+# inlining, where system-header suppression no longer applies; it is a known false positive.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_GREATER_EQUAL 12)
+  add_compile_options(-Wno-use-after-free)
+endif()
 if(ADAM_WERROR)
   add_compile_options(-Werror)
 endif()
