@@ -320,6 +320,43 @@ double DampingRatio(std::complex<double> s) {
   return magnitude > 0.0 ? -s.real() / magnitude : 0.0;
 }
 
+Eigen::MatrixXd DampingRatios(const Eigen::MatrixXcd& s) {
+  return s.unaryExpr([](std::complex<double> z) { return DampingRatio(z); });
+}
+
+// A p-k result as rows = modes, columns = velocities. Throws std::invalid_argument if a mode
+// track does not have one entry per velocity.
+struct PkTables {
+  Eigen::MatrixXcd eigenvalues;
+  Eigen::MatrixXd damping_g, frequency_rad_s, reduced_frequency;
+};
+
+PkTables TabulatePk(const PkResult& pk) {
+  const Eigen::Index modes = static_cast<Eigen::Index>(pk.modes.size());
+  const Eigen::Index speeds = static_cast<Eigen::Index>(pk.velocities.size());
+  PkTables t{Eigen::MatrixXcd(modes, speeds), Eigen::MatrixXd(modes, speeds),
+             Eigen::MatrixXd(modes, speeds), Eigen::MatrixXd(modes, speeds)};
+  for (Eigen::Index m = 0; m < modes; ++m) {
+    const PkModeTrack& track = pk.modes[m];
+    for (const std::size_t size : {track.eigenvalues.size(), track.damping.size(),
+                                   track.frequency_rad_s.size(),
+                                   track.reduced_frequency.size()}) {
+      if (static_cast<Eigen::Index>(size) != speeds) {
+        throw std::invalid_argument("result file: /pk: mode '" + track.mode + "' has " +
+                                    std::to_string(size) + " entries for " +
+                                    std::to_string(speeds) + " velocities");
+      }
+    }
+    for (Eigen::Index v = 0; v < speeds; ++v) {
+      t.eigenvalues(m, v) = track.eigenvalues[v];
+      t.damping_g(m, v) = track.damping[v];
+      t.frequency_rad_s(m, v) = track.frequency_rad_s[v];
+      t.reduced_frequency(m, v) = track.reduced_frequency[v];
+    }
+  }
+  return t;
+}
+
 // ---- fits ----------------------------------------------------------------------------------
 
 template <typename Fit>
@@ -569,7 +606,7 @@ void ResultFile::WriteRootLocus(const VelocityRootLocus& locus) {
   const Eigen::MatrixXcd& s = locus.eigenvalues;
   WriteMatrix(at, "eigenvalue_real", s.real(), EigenvalueUnit(units));
   WriteMatrix(at, "eigenvalue_imag", s.imag(), EigenvalueUnit(units));
-  WriteMatrix(at, "damping_ratio", s.unaryExpr([](std::complex<double> z) { return DampingRatio(z); }), kNondimensional);
+  WriteMatrix(at, "damping_ratio", DampingRatios(s), kNondimensional);
   WriteMatrix(at, "frequency_hz", s.imag() / kTwoPi, FrequencyHzUnit(units));
 }
 
@@ -587,6 +624,27 @@ void ResultFile::WritePk(const PkCurves& curves) {
   WriteStrings(at, "mode_names", curves.mode_names);
   WriteMatrix(at, "damping_ratio", curves.damping_ratio, kNondimensional);
   WriteMatrix(at, "frequency_hz", curves.frequency_hz, FrequencyHzUnit(units));
+}
+
+void ResultFile::WritePk(const PkResult& pk) {
+  const PkTables tables = TabulatePk(pk);
+  PkCurves curves;
+  curves.density = pk.density;
+  curves.velocities = pk.velocities;
+  for (const PkModeTrack& track : pk.modes) curves.mode_names.push_back(track.mode);
+  curves.damping_ratio = DampingRatios(tables.eigenvalues);
+  curves.frequency_hz = tables.frequency_rad_s / kTwoPi;
+  WritePk(curves);
+
+  QuietHdf5 quiet;
+  const UnitSystem& units = impl_->units;
+  Handle group = OpenOrCreateGroup(impl_->Root(), "pk");
+  const Location at{group.get(), impl_->temporary_path, "/pk"};
+  WriteMatrix(at, "eigenvalue_real", tables.eigenvalues.real(), EigenvalueUnit(units));
+  WriteMatrix(at, "eigenvalue_imag", tables.eigenvalues.imag(), EigenvalueUnit(units));
+  WriteMatrix(at, "damping_g", tables.damping_g, kNondimensional);
+  WriteMatrix(at, "frequency_rad_s", tables.frequency_rad_s, units.rate());
+  WriteMatrix(at, "reduced_frequency", tables.reduced_frequency, kNondimensional);
 }
 
 void ResultFile::WriteCrossings(const std::vector<Crossing>& crossings) {

@@ -27,6 +27,7 @@
 #include "engine/simulator.h"
 #include "models/aeroelastic_plant.h"
 #include "models/flutter_analysis.h"
+#include "models/pk_method.h"
 #include "models/rational_fit.h"
 
 namespace adam {
@@ -37,7 +38,8 @@ struct Provenance {
   std::string command_line;
 };
 
-// p-k results on a velocity sweep: one row per mode, one column per velocity.
+// p-k curves on a velocity sweep as plain matrices: one row per mode, one column per velocity
+// (for sweeps that do not come from RunPkAnalysis).
 struct PkCurves {
   double density = 0.0;                   // [mass/length^3]
   std::vector<double> velocities;         // [length/time]
@@ -117,6 +119,10 @@ class ResultFile {
 
   // /pk: the p-k sweep.
   void WritePk(const PkCurves& curves);
+  // /pk from RunPkAnalysis: the curves above (damping ratio from s, frequency from |Im s|) plus
+  // the eigenvalues, the p-k damping g, the frequency in rad/time and the reduced frequency.
+  // The crossings go to WriteCrossings with the others.
+  void WritePk(const PkResult& pk);
 
   // /crossings: one column per field of Crossing (all methods and fits together).
   void WriteCrossings(const std::vector<Crossing>& crossings);

@@ -392,6 +392,55 @@ TEST_F(SampleFile, PkCurvesAndCrossingColumns) {
   EXPECT_EQ(reader_.Unit("/crossings/reduced_frequency"), "1");
 }
 
+TEST(ResultFile, WritesPkResultWithEigenvaluesAndDampingG) {
+  const std::string path = TestPath("pk");
+  const PkResult pk = sample::MakePkResult();
+  {
+    ResultFile dut(path, UnitSystem{});
+    dut.WritePk(pk);
+    dut.Commit();
+  }
+  const Reader reader(path);
+  EXPECT_EQ(reader.Strings("/pk/mode_names"), (std::vector<std::string>{"h/b", "alpha"}));
+  const Array real = reader.Doubles("/pk/eigenvalue_real");
+  const Array g = reader.Doubles("/pk/damping_g");
+  const Array zeta = reader.Doubles("/pk/damping_ratio");
+  const Array hz = reader.Doubles("/pk/frequency_hz");
+  const Array k = reader.Doubles("/pk/reduced_frequency");
+  ASSERT_EQ(real.dims, (std::vector<hsize_t>{2, 3}));
+  for (int m = 0; m < 2; ++m) {
+    for (int v = 0; v < 3; ++v) {
+      const std::complex<double> s = pk.modes[m].eigenvalues[v];
+      const int i = m * 3 + v;
+      EXPECT_EQ(real.values[i], s.real());
+      EXPECT_NEAR(zeta.values[i], -s.real() / std::abs(s), kRoundOffTol);
+      EXPECT_NEAR(hz.values[i], std::abs(s.imag()) / sample::kTwoPi, kRoundOffTol * 10.0);
+      EXPECT_EQ(k.values[i], pk.modes[m].reduced_frequency[v]);
+    }
+  }
+  EXPECT_EQ(g.values[2], 2.0 * 0.1 / 29.0);
+  EXPECT_TRUE(std::isnan(g.values[5]));  // real root: no p-k damping g, and not a fake number
+  EXPECT_EQ(zeta.values[5], 1.0);        // s = -3: critically damped
+  EXPECT_EQ(reader.Unit("/pk/eigenvalue_imag"), "1/s");
+  EXPECT_EQ(reader.Unit("/pk/frequency_rad_s"), "rad/s");
+  EXPECT_EQ(reader.Unit("/pk/damping_g"), "1");
+  fs::remove(path);
+}
+
+TEST(ResultFile, RejectsPkTrackOfWrongLength) {
+  ResultFile dut(TestPath("pk-bad"), UnitSystem{});
+  PkResult pk = sample::MakePkResult();
+  pk.modes[1].damping.pop_back();
+  try {
+    dut.WritePk(pk);
+    FAIL() << "accepted a track with 2 entries for 3 velocities";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("mode 'alpha' has 2 entries for 3 velocities"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 TEST_F(SampleFile, HistoryHasNamesUnitsStatisticsAndComplete) {
   const std::string group = "/simulations/gust";
   EXPECT_EQ(reader_.IntegerAttribute(group, "complete"), 1);

@@ -132,6 +132,30 @@ inline PkCurves MakePk() {
   return pk;
 }
 
+// Two p-k tracks at three speeds; the second turns into a real root (g undefined) at the last.
+inline PkResult MakePkResult() {
+  PkResult pk;
+  pk.density = 1.225;
+  pk.velocities = {5.0, 10.0, 15.0};
+  const std::vector<std::vector<std::complex<double>>> s = {
+      {{-0.5, 25.0}, {-0.2, 27.0}, {0.1, 29.0}}, {{-1.0, 60.0}, {-2.0, 30.0}, {-3.0, 0.0}}};
+  const char* names[] = {"h/b", "alpha"};
+  for (int m = 0; m < 2; ++m) {
+    PkModeTrack track;
+    track.mode = names[m];
+    track.eigenvalues = s[m];
+    for (int v = 0; v < 3; ++v) {
+      const std::complex<double> z = s[m][v];
+      track.damping.push_back(z.imag() != 0.0 ? 2.0 * z.real() / std::abs(z.imag())
+                                              : std::nan(""));
+      track.frequency_rad_s.push_back(std::abs(z.imag()));
+      track.reduced_frequency.push_back(0.5 * std::abs(z.imag()) / pk.velocities[v]);
+    }
+    pk.modes.push_back(track);
+  }
+  return pk;
+}
+
 inline Crossing MakeCrossing(Crossing::Kind kind, const std::string& method,
                              const std::string& fit, double speed, double omega,
                              const std::string& mode, bool destabilizing) {
