@@ -256,7 +256,8 @@ LinearSolverPtr MakeModalLinearSolver(ModalSolver* content, SUNContext ctx) {
 }
 
 // Dense LU of I - gamma A with Eigen (blocked, vectorised): Debian's SUNLinSol_Dense, like the
-// rest of its SUNDIALS build, is compiled without optimisation and was 20x slower at n = 100.
+// rest of its SUNDIALS build, is compiled without optimisation (with it the 100-state benchmark
+// ran 235x the exact recursion; with this, 41x).
 struct DenseLu {
   Eigen::Index n = 0;
   Eigen::PartialPivLU<Eigen::MatrixXd> lu;

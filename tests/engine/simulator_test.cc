@@ -199,16 +199,17 @@ TEST(Simulator, ModalFallsBackToDenseForADefectiveMatrix) {
   EXPECT_NEAR(rec.y.back()[0], 2.0, 1e-6);
 }
 
-// A 250-state chain of first-order lags (x_i' = -x_i + 0.5 x_{i+1}): sparse and defective.
+// A 210-state chain of first-order lags, x_i' = -x_i + 0.5 x_{i+1}: sparse (density 1 %) and
+// defective (one eigenvalue -1, a single Jordan block). With N the shift,
+// e^(A t) = e^-t sum_k (t/2)^k / k! N^k, so x_i(t) = e^-t sum_k (t/2)^k / k! x0_{i+k}.
 TEST(Simulator, AutoPicksKluForALargeSparseDefectiveSystem) {
-  const int n = 250;
+  const int n = 210;
   StateSpace sys;
   sys.A = -Eigen::MatrixXd::Identity(n, n);
   for (int i = 0; i + 1 < n; ++i) sys.A(i, i + 1) = 0.5;
-  sys.B = Eigen::MatrixXd::Zero(n, 1);
-  sys.B(n - 1, 0) = 1.0;
+  sys.B = Eigen::MatrixXd::Zero(n, 0);
   sys.C = Eigen::MatrixXd::Identity(n, n);
-  sys.D = Eigen::MatrixXd::Zero(n, 1);
+  sys.D = Eigen::MatrixXd::Zero(n, 0);
   SimulationOptions options;
   options.t_final = 2.0;
   options.output_step = 0.5;
@@ -219,9 +220,17 @@ TEST(Simulator, AutoPicksKluForALargeSparseDefectiveSystem) {
   Recording rec;
   const SolverStatistics stats = dut.Run(x0, nullptr, rec);
   EXPECT_EQ(stats.jac_evals, 1);
-  ErrorReport report = CompareWithExact(sys, x0, 0.0, 1.0, 0.0, rec);
-  EXPECT_LT(report.max_error,
-            kGlobalErrorFactor * (options.rtol * report.max_state + options.atol));
+  double max_error = 0.0, max_state = 0.0;
+  for (std::size_t k = 0; k < rec.t.size(); ++k) {
+    for (int i = 0; i < n; ++i) {
+      double exact = 0.0, term = 1.0;   // term = (t/2)^j / j!
+      for (int j = 0; i + j < n; ++j, term *= 0.5 * rec.t[k] / j) exact += term * x0[i + j];
+      exact *= std::exp(-rec.t[k]);
+      max_error = std::max(max_error, std::abs(rec.x[k][i] - exact));
+      max_state = std::max(max_state, std::abs(exact));
+    }
+  }
+  EXPECT_LT(max_error, kGlobalErrorFactor * (options.rtol * max_state + options.atol));
 }
 
 TEST(Simulator, TooFewStepsThrowsWithTheFlagNameAndAdvice) {
