@@ -58,6 +58,7 @@ TEST(RunPkAnalysis, HodgesPierceExactFlutterWithinOneBasisPoint) {
   // The soft plunge spring takes the lift: h/b ~ -5 alpha at divergence, so the static shape's
   // strain energy is mostly in the plunge-dominated mode 1.
   EXPECT_EQ(divergence->mode, dut.modes[0].mode);
+  std::cout.precision(9);
   std::cout << "TS-HP p-k: flutter " << flutter->speed << " m/s, " << flutter->frequency_rad_s
             << " rad/s, k " << flutter->reduced_frequency << ", mode '" << flutter->mode << "'\n";
 
@@ -90,6 +91,7 @@ TEST(RunPkAnalysis, FlapSectionFlutterAndDivergenceAsPublished) {
   const Crossing* divergence = First(dut, Crossing::Kind::kDivergence);
   ASSERT_NE(divergence, nullptr);
   EXPECT_NEAR(divergence->speed, 635.336, 1e-6 * 635.336);  // published to 6 digits
+  std::cout.precision(9);
   std::cout << "FL-3 p-k: flutter " << flutter->speed << " m/s at " << flutter->frequency_rad_s
             << " rad/s; divergence " << divergence->speed << " m/s\n";
 }

@@ -79,6 +79,7 @@ TEST(ComputeVelocityRootLocus, HodgesPierceJonesFlutterAndDivergenceAsPublished)
   ASSERT_NE(divergence, nullptr);
   EXPECT_NEAR(divergence->speed / kOmegaAlpha, std::sqrt(20.0 * 0.24 / 0.6), 1e-8);
   EXPECT_EQ(divergence->frequency_rad_s, 0.0);
+  std::cout.precision(9);
   std::cout << "TS-HP Jones root locus: flutter " << flutter->speed / kOmegaAlpha << " at "
             << flutter->frequency_rad_s / kOmegaAlpha << "; divergence "
             << divergence->speed / kOmegaAlpha << " on branch '" << divergence->mode << "'\n";
