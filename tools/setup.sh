@@ -43,7 +43,9 @@ case "${1:-}" in
     run_tests build
     ;;
   sanitize)
-    build build-asan -DADAM_WERROR=ON -DADAM_SANITIZE=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo
+    # -O1 keeps the sanitized build and its run short; the checks need no more.
+    build build-asan -DADAM_WERROR=ON -DADAM_SANITIZE=ON -DCMAKE_BUILD_TYPE=None \
+      -DCMAKE_CXX_FLAGS=-O1 -DCMAKE_C_FLAGS=-O1
     ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 run_tests build-asan
     ;;
   *)

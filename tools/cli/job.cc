@@ -77,25 +77,6 @@ bool InsideFitRange(const JobFit& fit, const Crossing& crossing) {
   return crossing.reduced_frequency >= pade.k_min && crossing.reduced_frequency <= pade.k_max;
 }
 
-PkCurves ToCurves(const PkResult& pk) {
-  PkCurves curves;
-  curves.density = pk.density;
-  curves.velocities = pk.velocities;
-  const Eigen::Index modes = static_cast<Eigen::Index>(pk.modes.size());
-  const Eigen::Index speeds = static_cast<Eigen::Index>(pk.velocities.size());
-  curves.damping_ratio.resize(modes, speeds);
-  curves.frequency_hz.resize(modes, speeds);
-  for (Eigen::Index m = 0; m < modes; ++m) {
-    curves.mode_names.push_back(pk.modes[m].mode);
-    for (Eigen::Index v = 0; v < speeds; ++v) {
-      const std::complex<double> s = pk.modes[m].eigenvalues[v];
-      curves.damping_ratio(m, v) = -s.real() / std::abs(s);
-      curves.frequency_hz(m, v) = std::abs(s.imag()) / (2.0 * M_PI);
-    }
-  }
-  return curves;
-}
-
 struct FlutterOutcome {
   std::vector<Crossing> crossings;
 };
@@ -120,7 +101,7 @@ FlutterOutcome RunFlutter(const Deck& deck, const std::vector<JobFit>& fits, Res
   if (deck.flutter->pk) {
     const int mach = deck.fits.empty() ? 0 : deck.fits.front().mach_index;
     const PkResult pk = RunPkAnalysis(deck.plant, deck.plant.tables.at(mach), options);
-    file.WritePk(ToCurves(pk));
+    file.WritePk(pk);
     outcome.crossings.insert(outcome.crossings.end(), pk.crossings.begin(), pk.crossings.end());
   }
   file.WriteCrossings(outcome.crossings);
