@@ -249,6 +249,16 @@ ModalStructure ReadStructure(const YamlMap& map, const MatrixReader& matrices) {
   ModalStructure structure;
   structure.coordinates = ReadNames(map.Required("coordinates"));
   const Eigen::Index n_s = structure.num_structural();
+  if (std::optional<YamlEntry> units = map.Optional("coordinate_units")) {
+    for (const YamlEntry& unit : units->AsSequence()) {
+      structure.coordinate_units.push_back(unit.AsString());
+    }
+    if (static_cast<Eigen::Index>(structure.coordinate_units.size()) != n_s) {
+      units->Fail("structure.coordinate_units must have one unit per coordinate (" +
+                  std::to_string(n_s) + "); found " +
+                  std::to_string(structure.coordinate_units.size()));
+    }
+  }
   if (std::optional<YamlEntry> controls = map.Optional("control_surfaces")) {
     structure.control_surfaces = ReadNames(*controls);
     for (size_t i = 0; i < structure.control_surfaces.size(); ++i) {
@@ -731,7 +741,7 @@ Deck ReadDeck(const std::string& path) {
   plant.units = ReadUnits(top.Required("units"));
   plant.structure = ReadStructure(
       top.Required("structure")
-          .AsMap({"coordinates", "mass", "stiffness", "damping", "structural_damping",
+          .AsMap({"coordinates", "coordinate_units", "mass", "stiffness", "damping", "structural_damping",
                   "control_surfaces", "mass_sc", "damping_sc", "stiffness_sc"}),
       matrices);
   ReadAerodynamics(top.Required("aerodynamics").AsMap({"semichord", "reference_area", "tables"}),

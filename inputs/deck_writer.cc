@@ -90,6 +90,9 @@ void WriteUnits(std::ostream& out, const UnitSystem& units) {
 void WriteStructure(std::ostream& out, const ModalStructure& structure) {
   out << "structure:\n";
   out << "  coordinates: " << Names(structure.coordinates) << "\n";
+  if (!structure.coordinate_units.empty()) {
+    out << "  coordinate_units: " << Names(structure.coordinate_units) << "\n";
+  }
   WriteMatrix(out, "mass", structure.mass);
   WriteMatrix(out, "stiffness", structure.stiffness);
   if (HasNonZero(structure.damping)) WriteMatrix(out, "damping", structure.damping);

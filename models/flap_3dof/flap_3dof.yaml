@@ -4,6 +4,7 @@ name: "3-DOF typical section with trailing-edge flap (BENCHMARKS FL-3), exact Th
 units: SI
 structure:
   coordinates: ["h/b", "alpha", "beta"]
+  coordinate_units: ["1", "rad", "rad"]
   mass:
     - [153.93804002589988, 30.787608005179976, 1.9242255003237485]
     - [30.787608005179976, 38.48451000647497, 2.886338250485623]

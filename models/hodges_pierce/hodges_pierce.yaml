@@ -4,6 +4,7 @@ name: "Hodges & Pierce typical section (BENCHMARKS TS-HP), exact Theodorsen"
 units: SI
 structure:
   coordinates: ["h/b", "alpha"]
+  coordinate_units: ["1", "rad"]
   mass:
     - [76.96902001294994, 7.696902001294994]
     - [7.696902001294994, 18.472564803107986]

@@ -372,6 +372,9 @@ TEST_F(DeckReaderTest, RejectsWrongShapes) {
                            "  stiffness: [[0.16, 0.0], [0.0, 0.24]]\n  structural_damping: [0.02]\n")),
               "structure.structural_damping must have 2 values (one per coordinate); found 1"));
   EXPECT_TRUE(Contains(ErrorOf(Edit("  stiffness: [[0.16, 0.0], [0.0, 0.24]]\n",
+                           "  stiffness: [[0.16, 0.0], [0.0, 0.24]]\n  coordinate_units: [rad]\n")),
+              "structure.coordinate_units must have one unit per coordinate (2); found 1"));
+  EXPECT_TRUE(Contains(ErrorOf(Edit("  stiffness: [[0.16, 0.0], [0.0, 0.24]]\n",
                            "  stiffness: [[0.16, 0.0], [0.0, 0.24]]\n  stiffness_sc: [[1], [2]]\n")),
               "structure.stiffness_sc needs structure.control_surfaces"));
   EXPECT_TRUE(Contains(ErrorOf(Edit("[0.0, 0.5, 1.0]", "[0.0, 0.5]")),

@@ -145,6 +145,7 @@ TEST_F(DeckWriterTest, ReadBackGivesTheSameDeckBitForBit) {
   EXPECT_EQ(b.units.time, a.units.time);
   EXPECT_EQ(b.units.force, a.units.force);
   EXPECT_EQ(b.structure.coordinates, a.structure.coordinates);
+  EXPECT_EQ(b.structure.coordinate_units, a.structure.coordinate_units);
   EXPECT_EQ(b.structure.control_surfaces, a.structure.control_surfaces);
   ExpectSameMatrix(a.structure.mass, b.structure.mass, "mass");
   ExpectSameMatrix(a.structure.stiffness, b.structure.stiffness, "stiffness");
