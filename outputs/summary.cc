@@ -1,5 +1,6 @@
 #include "outputs/summary.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <iomanip>
@@ -107,17 +108,24 @@ std::vector<CrossingComparison> CompareMethods(const std::vector<Crossing>& cros
 std::string FormatCrossingTable(const std::vector<Crossing>& crossings, const UnitSystem& units) {
   const std::string v_unit = "[" + units.velocity() + "]";
   const std::string f_unit = "[" + FrequencyHzUnit(units) + "]";
+  // Name columns as wide as their longest entry, so long mode or fit names keep the columns.
+  size_t fit_width = 12, mode_width = 12;
+  for (const Crossing& c : crossings) {
+    fit_width = std::max(fit_width, c.fit.size() + 2);
+    mode_width = std::max(mode_width, c.mode.size() + 2);
+  }
+  const int fw = static_cast<int>(fit_width), mw = static_cast<int>(mode_width);
   std::ostringstream out;
-  out << std::left << std::setw(11) << "kind" << std::setw(12) << "fit" << std::setw(12)
+  out << std::left << std::setw(11) << "kind" << std::setw(fw) << "fit" << std::setw(mw)
       << "mode" << std::setw(14) << "direction" << std::right << std::setw(16)
       << "root-locus V" << std::setw(12) << "f" << std::setw(16) << "p-k V" << std::setw(12)
       << "f" << std::setw(10) << "dV" << "\n"
-      << std::setw(65) << v_unit << std::setw(12) << f_unit << std::setw(16) << v_unit
+      << std::setw(11 + fw + mw + 14 + 16) << v_unit << std::setw(12) << f_unit << std::setw(16) << v_unit
       << std::setw(12) << f_unit << std::setw(10) << "[%]" << "\n";
   auto write_row = [&](const Crossing& c, const Crossing* rl, const Crossing* pk,
                        const std::string& difference) {
-    out << std::left << std::setw(11) << KindName(c.kind) << std::setw(12)
-        << (rl != nullptr ? rl->fit : "-") << std::setw(12) << c.mode << std::setw(14)
+    out << std::left << std::setw(11) << KindName(c.kind) << std::setw(fw)
+        << (rl != nullptr ? rl->fit : "-") << std::setw(mw) << c.mode << std::setw(14)
         << DirectionName(c) << std::right << std::setw(16)
         << (rl != nullptr ? Format("%.4f", rl->speed) : "-") << std::setw(12)
         << (rl != nullptr ? Format("%.4f", FrequencyHz(*rl)) : "-") << std::setw(16)
