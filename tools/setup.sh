@@ -36,7 +36,7 @@ install_packages
 case "${1:-}" in
   demo)
     build build -DADAM_WERROR=ON
-    ./build/tools/adam run models/hodges_pierce/hodges_pierce.yaml -o hodges_pierce.h5
+    ./build/tools/adam run models/hodges_pierce/hodges_pierce.yaml -o hodges_pierce.h5 --json hodges_pierce.json
     ;;
   test)
     build build -DADAM_WERROR=ON
