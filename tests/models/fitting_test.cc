@@ -12,6 +12,7 @@
 
 #include "engine/errors.h"
 #include "models/typical_section.h"
+#include "tests/models/benchmark_sections.h"
 
 namespace adam {
 namespace {
@@ -29,30 +30,11 @@ const std::vector<double> kHodgesPierceGrid = {0.0, 0.02, 0.05, 0.1, 0.15, 0.2, 
                                                0.6, 0.7, 0.8, 1.0, 1.2, 1.5, 2.0, 2.5, 3.0};
 
 TypicalSectionParameters HodgesPierce() {
-  TypicalSectionParameters s;
-  s.mass_ratio = 20.0;
-  s.a = -0.2;
-  s.x_alpha = 0.1;
-  s.r_alpha_squared = 6.0 / 25.0;
-  s.omega_alpha = 100.0;
-  s.omega_h = 40.0;
-  return s;
+  return test_cases::HodgesPierceSection(CirculationModel::kExact);
 }
 
 TypicalSectionParameters FlapCase() {
-  TypicalSectionParameters s;
-  s.with_flap = true;
-  s.mass_ratio = 40.0;
-  s.a = -0.4;
-  s.c = 0.6;
-  s.x_alpha = 0.2;
-  s.x_beta = 0.0125;
-  s.r_alpha_squared = 0.25;
-  s.r_beta_squared = 0.00625;
-  s.omega_h = 50.0;
-  s.omega_alpha = 100.0;
-  s.omega_beta = 300.0;
-  return s;
+  return test_cases::FlapSection(CirculationModel::kExact);
 }
 
 AeroTable TableOf(const RationalFunction& q, const std::vector<double>& k) {

@@ -12,6 +12,7 @@
 #include "models/fitting.h"
 #include "models/typical_section.h"
 #include "models/velocity_root_locus.h"
+#include "tests/models/benchmark_sections.h"
 
 namespace adam {
 namespace {
@@ -45,15 +46,9 @@ std::complex<double> NearestEigenvalue(const Eigen::MatrixXd& A, std::complex<do
 class FlutterTimeHistoryTest : public ::testing::TestWithParam<double> {};
 
 TEST_P(FlutterTimeHistoryTest, GrowthRateMatchesFlutterEigenvalue) {
-  TypicalSectionParameters section;  // defaults: the Hodges & Pierce section
-  section.mass_ratio = 20.0;
-  section.a = -0.2;
-  section.x_alpha = 0.1;
-  section.r_alpha_squared = 0.24;
-  section.omega_h = 40.0;
-  section.omega_alpha = 100.0;
-  const AeroelasticPlant plant = MakeTypicalSection(
-      section, {0, 0.02, 0.05, 0.1, 0.15, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 1, 1.2, 1.5, 2, 2.5, 3});
+  const AeroelasticPlant plant =
+      MakeTypicalSection(test_cases::HodgesPierceSection(CirculationModel::kExact),
+                         test_cases::BenchmarkFitFrequencies());
   RogerOptions roger;
   roger.lags = {0.1, 0.3, 0.8};
   const AeroFit fit = FitRoger(plant.tables[0], roger);

@@ -9,6 +9,8 @@
 #include <Eigen/Dense>
 #include <gtest/gtest.h>
 
+#include "tests/models/benchmark_sections.h"
+
 namespace adam {
 namespace {
 
@@ -22,38 +24,12 @@ constexpr double kSixDigitTol = 0.5e-6;
 // Closed forms evaluated in double precision: a few hundred ulps of the largest term.
 constexpr double kRoundOffTol = 1e-12;
 
-// Hodges & Pierce Case TS-HP (BENCHMARKS.md), b = 1 m, omega_alpha = 100 rad/s.
 TypicalSectionParameters HodgesPierce() {
-  TypicalSectionParameters s;
-  s.with_flap = false;
-  s.semichord = 1.0;
-  s.mass_ratio = 20.0;
-  s.reference_density = 1.225;
-  s.a = -0.2;
-  s.x_alpha = 0.1;
-  s.r_alpha_squared = 6.0 / 25.0;
-  s.omega_alpha = 100.0;
-  s.omega_h = 0.4 * s.omega_alpha;
-  return s;
+  return test_cases::HodgesPierceSection(CirculationModel::kExact);
 }
 
-// Case FL-3 (BENCHMARKS.md): 3-DOF section with a trailing-edge flap.
 TypicalSectionParameters FlapCase() {
-  TypicalSectionParameters s;
-  s.with_flap = true;
-  s.semichord = 1.0;
-  s.mass_ratio = 40.0;
-  s.reference_density = 1.225;
-  s.a = -0.4;
-  s.c = 0.6;
-  s.x_alpha = 0.2;
-  s.x_beta = 0.0125;
-  s.r_alpha_squared = 0.25;
-  s.r_beta_squared = 0.00625;
-  s.omega_h = 50.0;
-  s.omega_alpha = 100.0;
-  s.omega_beta = 300.0;
-  return s;
+  return test_cases::FlapSection(CirculationModel::kExact);
 }
 
 // Lowest dynamic pressure with det(K - q b^2 Qhat(0)) = 0: the largest positive real
