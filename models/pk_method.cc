@@ -195,24 +195,37 @@ double Damping(std::complex<double> s) {
                          : 2.0 * s.real() / std::abs(s.imag());
 }
 
-// Follows one mode over the velocities from its in-vacuo root; `points` keeps the shapes.
+// Follows one mode over the velocities from its in-vacuo root; `points` keeps the shapes, one
+// per velocity. Below the speed at which the mode's in-vacuo reduced frequency b omega / V
+// enters the table, p-k has no aerodynamics to use: those points are NaN, not extrapolated.
 PkModeTrack TrackMode(const PkSolver& solver, const InVacuoModes& modes, int mode,
                       const std::vector<double>& velocities, std::vector<PkPoint>* points_out) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
   PkModeTrack track;
   track.mode = modes.names[mode];
   PkPoint start{std::complex<double>(0.0, modes.frequencies_rad_s(mode)),
                 modes.shapes.col(mode).cast<std::complex<double>>().normalized()};
-  std::vector<PkPoint>& points = *points_out;
+  std::vector<PkPoint> tracked;
   for (std::size_t i = 0; i < velocities.size(); ++i) {
-    if (points.size() >= 2) {
-      const double t = (velocities[i] - velocities[i - 1]) / (velocities[i - 1] - velocities[i - 2]);
-      start = points.back();
-      start.s += t * (points.back().s - points[points.size() - 2].s);
-    } else if (!points.empty()) {
-      start = points.back();
+    if (tracked.empty() &&
+        solver.ReducedFrequency(start.s, velocities[i]) > solver.aero().k_max()) {
+      points_out->push_back({std::complex<double>(nan, nan), start.shape});
+      track.eigenvalues.push_back(points_out->back().s);
+      track.damping.push_back(nan);
+      track.frequency_rad_s.push_back(nan);
+      track.reduced_frequency.push_back(nan);
+      continue;
     }
-    points.push_back(solver.Solve(mode, velocities[i], start));
-    const std::complex<double> s = points.back().s;
+    if (tracked.size() >= 2) {
+      const double t = (velocities[i] - velocities[i - 1]) / (velocities[i - 1] - velocities[i - 2]);
+      start = tracked.back();
+      start.s += t * (tracked.back().s - tracked[tracked.size() - 2].s);
+    } else if (!tracked.empty()) {
+      start = tracked.back();
+    }
+    tracked.push_back(solver.Solve(mode, velocities[i], start));
+    points_out->push_back(tracked.back());
+    const std::complex<double> s = tracked.back().s;
     track.eigenvalues.push_back(s);
     track.damping.push_back(Damping(s));
     track.frequency_rad_s.push_back(std::abs(s.imag()));

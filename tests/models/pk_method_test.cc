@@ -96,18 +96,22 @@ TEST(RunPkAnalysis, FlapSectionFlutterAndDivergenceAsPublished) {
             << " rad/s; divergence " << divergence->speed << " m/s\n";
 }
 
-TEST(RunPkAnalysis, LeavingTheTableIsReported) {
+// Below b omega / k_max a mode has no tabulated aerodynamics: its points are NaN until its
+// in-vacuo reduced frequency enters the table, and it is tracked from there.
+TEST(RunPkAnalysis, ModesStartWhereTheirReducedFrequencyEntersTheTable) {
   const AeroelasticPlant plant = MakeTypicalSection(HodgesPierce(), DenseTable(1.0));
   FlutterOptions options;
   options.density = kBenchmarkDensity;
-  options.velocities = {50.0, 60.0};  // pitch mode near k = 100/50 = 2 > 1
-  try {
-    RunPkAnalysis(plant, plant.tables[0], options);
-    FAIL() << "expected NumericalError";
-  } catch (const NumericalError& e) {
-    EXPECT_NE(std::string(e.what()).find("outside the table's k range [0, 1]"), std::string::npos)
-        << e.what();
-  }
+  // In-vacuo modes 6.34 Hz (39.8 rad/s) and 16.3 Hz (102.4 rad/s), b = 1 m: the pitch mode
+  // enters the table (k <= 1) above 102.4 m/s, the plunge mode below 50 m/s.
+  options.velocities = {50.0, 60.0, 120.0};
+  const PkResult dut = RunPkAnalysis(plant, plant.tables[0], options);
+  ASSERT_EQ(dut.modes.size(), 2u);
+  for (const std::complex<double>& s : dut.modes[0].eigenvalues) EXPECT_TRUE(std::isfinite(s.imag()));
+  EXPECT_TRUE(std::isnan(dut.modes[1].eigenvalues[0].real()));
+  EXPECT_TRUE(std::isnan(dut.modes[1].eigenvalues[1].real()));
+  EXPECT_LE(dut.modes[1].reduced_frequency[2], 1.0);
+  EXPECT_GT(dut.modes[1].frequency_rad_s[2], 0.0);
 }
 
 TEST(RunPkAnalysis, RejectsBadOptionsAndTables) {
