@@ -22,6 +22,9 @@ if(ADAM_WERROR)
 endif()
 if(ADAM_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  # The sanitizers' instrumentation makes GCC 12 report -Wmaybe-uninitialized inside
+  # libstdc++'s std::function (used by <regex>); the unsanitized -Werror build keeps the check.
+  add_compile_options(-Wno-maybe-uninitialized)
   add_link_options(-fsanitize=address,undefined)
 endif()
 

@@ -49,6 +49,13 @@ Matrix CouplingOrZero(const Matrix& coupling, int n_s, int n_c, const char* name
   throw std::invalid_argument(msg.str());
 }
 
+// Eigen's triangular solve binds a reference to the data of an empty right-hand side, which is
+// undefined behaviour; a plant without control surfaces has one.
+Matrix Solve(const Eigen::PartialPivLU<Matrix>& lu, const Matrix& rhs) {
+  if (rhs.cols() == 0) return Matrix(lu.rows(), 0);
+  return lu.solve(rhs);
+}
+
 Eigen::PartialPivLU<Matrix> FactorLeadingMatrix(const Matrix& leading, const std::string& what,
                                                 const FlightCondition& condition) {
   Eigen::PartialPivLU<Matrix> lu(leading);
@@ -156,7 +163,7 @@ StateSpace BuildRogerStateSpace(const ModalStructure& structure, const AeroRefer
       qa * b_over_v * aero_c(1) - CouplingOrZero(structure.damping_sc, n_s, n_c, "C_sc");
   force_u.rightCols(n_c) = qa * b_over_v * b_over_v * aero_c(2) -
                            CouplingOrZero(structure.mass_sc, n_s, n_c, "M_sc");
-  const Matrix accel_a = mass_lu.solve(force_x), accel_b = mass_lu.solve(force_u);
+  const Matrix accel_a = Solve(mass_lu, force_x), accel_b = Solve(mass_lu, force_u);
   ss.A.middleRows(n_s, n_s) = accel_a;
   ss.B.middleRows(n_s, n_s) = accel_b;
 
@@ -226,10 +233,10 @@ StateSpace BuildPadeStateSpace(const ModalStructure& structure, const AeroRefere
   ss.B = Matrix::Zero(n, n_u);
   for (int i = 0; i + 1 < degree; ++i) ss.A.block(i * n_s, (i + 1) * n_s, n_s, n_s).setIdentity();
   for (int m = 0; m < degree; ++m) {
-    ss.A.block((degree - 1) * n_s, m * n_s, n_s, n_s) = -leading_lu.solve(left[m]);
+    ss.A.block((degree - 1) * n_s, m * n_s, n_s, n_s) = -Solve(leading_lu, left[m]);
   }
   for (int m = 0; m <= input_degree; ++m) {
-    ss.B.block((degree - 1) * n_s, m * n_c, n_s, n_c) = leading_lu.solve(right[m]);
+    ss.B.block((degree - 1) * n_s, m * n_c, n_s, n_c) = Solve(leading_lu, right[m]);
   }
   ss.state_names = DerivativeNames("q", degree - 1, structure.coordinates);
   ss.input_names = DerivativeNames("d", input_degree, structure.control_surfaces);
