@@ -243,16 +243,27 @@ int CustomFree(SUNLinearSolver S) {
 }
 }
 
-LinearSolverPtr MakeModalLinearSolver(ModalSolver* content, SUNContext ctx) {
+// A SUNLinearSolver whose content the C++ side owns; `setup` and `set_scaling` may be null.
+LinearSolverPtr MakeCustomLinearSolver(
+    void* content, SUNContext ctx, SUNLinearSolver_Type (*get_type)(SUNLinearSolver),
+    int (*setup)(SUNLinearSolver, SUNMatrix),
+    int (*solve)(SUNLinearSolver, SUNMatrix, N_Vector, N_Vector, realtype),
+    int (*set_scaling)(SUNLinearSolver, N_Vector, N_Vector)) {
   LinearSolverPtr solver(SUNLinSolNewEmpty(ctx));
   if (!solver) throw NumericalError("CVODE setup failed: SUNLinSolNewEmpty returned null");
   solver->content = content;
-  solver->ops->gettype = ModalGetType;
+  solver->ops->gettype = get_type;
   solver->ops->getid = CustomGetId;
-  solver->ops->solve = ModalSolve;
-  solver->ops->setscalingvectors = ModalSetScalingVectors;
+  solver->ops->setup = setup;
+  solver->ops->solve = solve;
+  solver->ops->setscalingvectors = set_scaling;
   solver->ops->free = CustomFree;
   return solver;
+}
+
+LinearSolverPtr MakeModalLinearSolver(ModalSolver* content, SUNContext ctx) {
+  return MakeCustomLinearSolver(content, ctx, ModalGetType, nullptr, ModalSolve,
+                                ModalSetScalingVectors);
 }
 
 // Dense LU of I - gamma A with Eigen (blocked, vectorised): Debian's SUNLinSol_Dense, like the
@@ -282,15 +293,7 @@ int DenseLuSolve(SUNLinearSolver S, SUNMatrix, N_Vector x, N_Vector b, realtype)
 }
 
 LinearSolverPtr MakeDenseLuLinearSolver(DenseLu* content, SUNContext ctx) {
-  LinearSolverPtr solver(SUNLinSolNewEmpty(ctx));
-  if (!solver) throw NumericalError("CVODE setup failed: SUNLinSolNewEmpty returned null");
-  solver->content = content;
-  solver->ops->gettype = DenseLuGetType;
-  solver->ops->getid = CustomGetId;
-  solver->ops->setup = DenseLuSetup;
-  solver->ops->solve = DenseLuSolve;
-  solver->ops->free = CustomFree;
-  return solver;
+  return MakeCustomLinearSolver(content, ctx, DenseLuGetType, DenseLuSetup, DenseLuSolve, nullptr);
 }
 
 // CSC copy of A with every diagonal entry stored (zero or not), so that forming I - gamma A in
