@@ -196,6 +196,38 @@ TFunctions ComputeTFunctions(double a, double c) {
   return t;
 }
 
+TypicalSectionParameters HodgesPierceSection() {
+  TypicalSectionParameters s;
+  s.with_flap = false;
+  s.semichord = 1.0;
+  s.reference_density = 1.225;
+  s.mass_ratio = 20.0;
+  s.a = -0.2;
+  s.x_alpha = 0.1;
+  s.r_alpha_squared = 0.24;
+  s.omega_alpha = 100.0;
+  s.omega_h = 40.0;
+  return s;
+}
+
+TypicalSectionParameters FlapSection() {
+  TypicalSectionParameters s;
+  s.with_flap = true;
+  s.semichord = 1.0;
+  s.reference_density = 1.225;
+  s.mass_ratio = 40.0;
+  s.a = -0.4;
+  s.c = 0.6;
+  s.x_alpha = 0.2;
+  s.x_beta = 0.0125;
+  s.r_alpha_squared = 0.25;
+  s.r_beta_squared = 0.00625;
+  s.omega_h = 50.0;
+  s.omega_alpha = 100.0;
+  s.omega_beta = 300.0;
+  return s;
+}
+
 AeroelasticPlant MakeTypicalSection(const TypicalSectionParameters& parameters,
                                     const std::vector<double>& reduced_frequencies) {
   CheckParameters(parameters);

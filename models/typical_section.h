@@ -40,6 +40,15 @@ struct TypicalSectionParameters {
   CirculationModel circulation = CirculationModel::kExact;
 };
 
+// The sections of the shipped models (models/hodges_pierce, models/flap_3dof), b = 1 m,
+// rho_ref = 1.225 kg/m^3, omega_alpha = 100 rad/s:
+//  Hodges & Pierce 2-DOF: a = -1/5, x_alpha = 1/10, mu = 20, r_alpha^2 = 6/25,
+//    omega_h / omega_alpha = 2/5;
+//  3-DOF with flap: mu = 40, a = -0.4, c = 0.6, x_alpha = 0.2, x_beta = 0.0125,
+//    r_alpha^2 = 0.25, r_beta^2 = 0.00625, omega_h = 50, omega_beta = 300 rad/s.
+TypicalSectionParameters HodgesPierceSection();
+TypicalSectionParameters FlapSection();
+
 // Structural matrices (M, K, no damping) and a table of Qhat(ik) at the given k, built from the
 // closed forms; names the coordinates "h/b", "alpha" and "beta".
 AeroelasticPlant MakeTypicalSection(const TypicalSectionParameters& parameters,

@@ -35,18 +35,7 @@ class DeckWriterTest : public ::testing::Test {
 // need all 17 digits, a control surface of prescribed motion with couplings, damping, two
 // Mach tables, text that must be quoted.
 Deck MakeDeck() {
-  TypicalSectionParameters parameters;
-  parameters.with_flap = true;
-  parameters.mass_ratio = 40.0;
-  parameters.a = -0.4;
-  parameters.c = 0.6;
-  parameters.x_alpha = 0.2;
-  parameters.x_beta = 0.0125;
-  parameters.r_alpha_squared = 0.25;
-  parameters.r_beta_squared = 0.00625;
-  parameters.omega_h = 50.0;
-  parameters.omega_alpha = 100.0;
-  parameters.omega_beta = 300.0;
+  const TypicalSectionParameters parameters = FlapSection();
   const std::vector<double> k = {0.0, 0.02, 0.05, 0.1, 0.2, 0.3, 0.5, 0.7, 1.0, 1.5, 2.0, 3.0};
   Deck deck;
   deck.plant = MakeTypicalSection(parameters, k);

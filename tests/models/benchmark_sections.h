@@ -9,38 +9,15 @@ namespace adam::test_cases {
 
 constexpr double kBenchmarkDensity = 1.225;  // [kg/m^3]
 
-// TS-HP (Hodges & Pierce): a = -1/5, x_alpha = 1/10, mu = 20, r_alpha^2 = 6/25,
-// omega_h / omega_alpha = 2/5 with omega_alpha = 100 rad/s.
+// TS-HP (Hodges & Pierce) and FL-3 (3-DOF with flap), as shipped (models/typical_section.h).
 inline TypicalSectionParameters HodgesPierceSection(CirculationModel circulation) {
-  TypicalSectionParameters s;
-  s.semichord = 1.0;
-  s.mass_ratio = 20.0;
-  s.reference_density = kBenchmarkDensity;
-  s.a = -0.2;
-  s.x_alpha = 0.1;
-  s.r_alpha_squared = 0.24;
-  s.omega_h = 40.0;
-  s.omega_alpha = 100.0;
+  TypicalSectionParameters s = adam::HodgesPierceSection();
   s.circulation = circulation;
   return s;
 }
 
-// FL-3: 3-DOF section with a trailing-edge flap.
 inline TypicalSectionParameters FlapSection(CirculationModel circulation) {
-  TypicalSectionParameters s;
-  s.with_flap = true;
-  s.semichord = 1.0;
-  s.mass_ratio = 40.0;
-  s.reference_density = kBenchmarkDensity;
-  s.a = -0.4;
-  s.c = 0.6;
-  s.x_alpha = 0.2;
-  s.x_beta = 0.0125;
-  s.r_alpha_squared = 0.25;
-  s.r_beta_squared = 0.00625;
-  s.omega_h = 50.0;
-  s.omega_alpha = 100.0;
-  s.omega_beta = 300.0;
+  TypicalSectionParameters s = adam::FlapSection();
   s.circulation = circulation;
   return s;
 }

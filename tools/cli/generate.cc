@@ -47,31 +47,8 @@ const std::vector<double> kDefaultReducedFrequencies = {0,   0.02, 0.05, 0.1, 0.
                                                         1,   1.2,  1.5,  2,   2.5,  3};
 
 TypicalSectionParameters Preset(const std::string& name) {
-  TypicalSectionParameters p;
-  if (name == "hodges-pierce") {
-    p.with_flap = false;
-    p.mass_ratio = 20.0;
-    p.a = -0.2;
-    p.x_alpha = 0.1;
-    p.r_alpha_squared = 0.24;
-    p.omega_alpha = 100.0;
-    p.omega_h = 40.0;
-    return p;
-  }
-  if (name == "flap-3dof") {
-    p.with_flap = true;
-    p.mass_ratio = 40.0;
-    p.a = -0.4;
-    p.c = 0.6;
-    p.x_alpha = 0.2;
-    p.x_beta = 0.0125;
-    p.r_alpha_squared = 0.25;
-    p.r_beta_squared = 0.00625;
-    p.omega_h = 50.0;
-    p.omega_alpha = 100.0;
-    p.omega_beta = 300.0;
-    return p;
-  }
+  if (name == "hodges-pierce") return HodgesPierceSection();
+  if (name == "flap-3dof") return FlapSection();
   throw UsageError("--preset expects hodges-pierce or flap-3dof; found '" + name + "'");
 }
 
