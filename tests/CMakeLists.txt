@@ -1,16 +1,14 @@
 include(GoogleTest)
 
-# One test executable per test file; each layer's tests link that layer only.
+# One test executable per layer: each layer's tests link that layer only, and CI links five
+# executables, not one per test file.
 function(adam_layer_tests layer library)
   file(GLOB test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/*_test.cc)
-  foreach(test_source ${test_sources})
-    get_filename_component(test_name ${test_source} NAME_WE)
-    add_executable(${layer}_${test_name} ${test_source})
-    target_link_libraries(${layer}_${test_name} PRIVATE ${library} ${ARGN} GTest::gtest_main)
-    target_compile_definitions(${layer}_${test_name} PRIVATE
-      ADAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}" ADAM_BINARY_DIR="${PROJECT_BINARY_DIR}")
-    gtest_discover_tests(${layer}_${test_name} DISCOVERY_TIMEOUT 60)
-  endforeach()
+  add_executable(${layer}_tests ${test_sources})
+  target_link_libraries(${layer}_tests PRIVATE ${library} ${ARGN} GTest::gtest_main)
+  target_compile_definitions(${layer}_tests PRIVATE
+    ADAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}" ADAM_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  gtest_discover_tests(${layer}_tests DISCOVERY_TIMEOUT 120)
 endfunction()
 
 adam_layer_tests(engine adam_engine)
