@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <numeric>
 #include <optional>
 #include <sstream>
 #include <stdexcept>
@@ -33,10 +34,11 @@ void Require(bool ok, const std::string& what) {
   if (!ok) throw std::invalid_argument(what);
 }
 
-// The rates of the parts in whole ticks: part j updates at ticks offset[j] + k period[j].
+// The rates of the parts in whole ticks: part j samples at ticks offset[j] + k period[j] and
+// releases what it computed delay[j] ticks later.
 struct Clocks {
   double tick_s = 0.0;
-  std::vector<long long> period_ticks, offset_ticks;
+  std::vector<long long> period_ticks, offset_ticks, delay_ticks;
 };
 
 long long WholeTicks(double value_s, double tick_s, const std::string& what) {
@@ -68,6 +70,34 @@ void CheckPart(const DigitalPart& part, const HybridSystem& system) {
           where + "period_s must be > 0; found " + Str(part.period_s));
   Require(part.offset_s >= 0.0 && std::isfinite(part.offset_s),
           where + "offset_s must be >= 0; found " + Str(part.offset_s));
+  Require(part.computation_delay_s >= 0.0 &&
+              part.computation_delay_s <= part.period_s * (1.0 + kTickRounding),
+          where + "computation_delay_s must be in [0, period_s = " + Str(part.period_s) +
+              "]; found " + Str(part.computation_delay_s));
+}
+
+bool IsWholeMultiple(double value_s, double tick_s) {
+  const double ticks = value_s / tick_s;
+  return std::abs(ticks - std::round(ticks)) <= kTickRounding * std::max(1.0, std::round(ticks));
+}
+
+// The longest tick shortest / n (n = 1, 2, ...) that divides every period, offset and delay.
+double CommonTick(const std::vector<DigitalPart>& parts) {
+  constexpr int kMaxTicksPerPeriod = 10000;
+  double shortest = std::numeric_limits<double>::infinity();
+  for (const DigitalPart& part : parts) shortest = std::min(shortest, part.period_s);
+  for (int n = 1; n <= kMaxTicksPerPeriod; ++n) {
+    const double tick = shortest / n;
+    const bool divides = std::all_of(parts.begin(), parts.end(), [tick](const DigitalPart& p) {
+      return IsWholeMultiple(p.period_s, tick) && IsWholeMultiple(p.offset_s, tick) &&
+             IsWholeMultiple(p.computation_delay_s, tick);
+    });
+    if (divides) return tick;
+  }
+  throw std::invalid_argument(
+      "HybridSystem: no base tick of at least 1/" + Str(kMaxTicksPerPeriod) +
+      " of the shortest period divides every period, offset and computation delay; set "
+      "base_tick_s");
 }
 
 Clocks CheckedClocks(const HybridSystem& system) {
@@ -81,73 +111,79 @@ Clocks CheckedClocks(const HybridSystem& system) {
               Str(system.continuous.num_inputs()) + " (the continuous part's inputs)");
   Require(!system.digital.empty(),
           "HybridSystem: no digital parts (a purely continuous system is SimulateLti's)");
-  double shortest = std::numeric_limits<double>::infinity();
-  for (const DigitalPart& part : system.digital) {
-    CheckPart(part, system);
-    shortest = std::min(shortest, part.period_s);
-  }
-  Clocks clocks;
-  clocks.tick_s = system.base_tick_s == 0.0 ? shortest : system.base_tick_s;
-  Require(clocks.tick_s > 0.0 && std::isfinite(clocks.tick_s),
-          "HybridSystem: base_tick_s must be > 0 (or 0 for the shortest period); found " +
+  for (const DigitalPart& part : system.digital) CheckPart(part, system);
+  Require(system.base_tick_s >= 0.0 && std::isfinite(system.base_tick_s),
+          "HybridSystem: base_tick_s must be > 0 (or 0 for the common tick); found " +
               Str(system.base_tick_s));
+  Clocks clocks;
+  clocks.tick_s = system.base_tick_s == 0.0 ? CommonTick(system.digital) : system.base_tick_s;
   for (const DigitalPart& part : system.digital) {
     const std::string where = "HybridSystem: digital part '" + part.name + "': ";
     clocks.period_ticks.push_back(WholeTicks(part.period_s, clocks.tick_s, where + "period_s"));
     clocks.offset_ticks.push_back(WholeTicks(part.offset_s, clocks.tick_s, where + "offset_s"));
+    clocks.delay_ticks.push_back(
+        WholeTicks(part.computation_delay_s, clocks.tick_s, where + "computation_delay_s"));
   }
   return clocks;
 }
 
-// The digital parts' states and held outputs between instants.
+// The digital parts' states and held outputs between instants. At an instant every Release
+// and Sample due is given the same y(t_k-); a part that releases and samples at one instant
+// (a one-sample delay) releases first.
 class DigitalControllers {
  public:
-  explicit DigitalControllers(const HybridSystem& system)
-      : parts_(system.digital), held_(Eigen::VectorXd::Zero(system.num_held)) {
-    for (const DigitalPart& part : parts_) {
-      state_.push_back(Eigen::VectorXd::Zero(part.system.num_states()));
-      held_output_.push_back(Eigen::VectorXd::Zero(part.system.num_outputs()));
-      pending_output_.push_back(Eigen::VectorXd::Zero(part.system.num_outputs()));
+  DigitalControllers(const HybridSystem& system, const Clocks& clocks)
+      : parts_(system.digital), delayed_(clocks.delay_ticks.size()),
+        held_(Eigen::VectorXd::Zero(system.num_held)) {
+    for (std::size_t j = 0; j < parts_.size(); ++j) {
+      const StateSpace& d = parts_[j].system;
+      delayed_[j] = clocks.delay_ticks[j] > 0;
+      state_.push_back(Eigen::VectorXd::Zero(d.num_states()));
+      held_output_.push_back(Eigen::VectorXd::Zero(d.num_outputs()));
+      pending_output_.push_back(Eigen::VectorXd::Zero(d.num_outputs()));
     }
   }
 
-  // Part j's sample, output, update and hold at one of its instants. Every part due at that
-  // instant must be given the same y(t_k-).
-  void Update(std::size_t j, const Eigen::VectorXd& y_minus) {
+  void Sample(std::size_t j, const Eigen::VectorXd& y_minus) {
     const DigitalPart& part = parts_[j];
     const Eigen::VectorXd v = part.sample * y_minus;
     Eigen::VectorXd output = part.system.C * state_[j] + part.system.D * v;
     state_[j] = part.system.A * state_[j] + part.system.B * v;
-    if (part.one_sample_delay) {
-      held_output_[j] = std::exchange(pending_output_[j], std::move(output));
-    } else {
-      held_output_[j] = std::move(output);
+    if (delayed_[j]) {
+      pending_output_[j] = std::move(output);
+      return;
     }
-    held_.setZero();
-    for (std::size_t i = 0; i < parts_.size(); ++i)
-      held_.noalias() += parts_[i].hold * held_output_[i];
+    held_output_[j] = std::move(output);
+    RefreshHeld();
+  }
+
+  void Release(std::size_t j) {
+    held_output_[j] = pending_output_[j];
+    RefreshHeld();
   }
 
   const Eigen::VectorXd& held() const { return held_; }
 
  private:
+  void RefreshHeld() {
+    held_.setZero();
+    for (std::size_t i = 0; i < parts_.size(); ++i)
+      held_.noalias() += parts_[i].hold * held_output_[i];
+  }
+
   const std::vector<DigitalPart>& parts_;
+  std::vector<bool> delayed_;
   std::vector<Eigen::VectorXd> state_, held_output_, pending_output_;
   Eigen::VectorXd held_;
 };
 
-// The tick of each part's first instant at or after t_start: offset + k period with the
-// first k >= 0 that the Simulator would take for its events.
-std::vector<long long> FirstTicks(const Clocks& clocks, double t_start) {
-  std::vector<long long> ticks;
-  for (std::size_t j = 0; j < clocks.period_ticks.size(); ++j) {
-    const long long period = clocks.period_ticks[j], offset = clocks.offset_ticks[j];
-    const double k = std::ceil((t_start - static_cast<double>(offset) * clocks.tick_s) /
-                                   (static_cast<double>(period) * clocks.tick_s) -
-                               1e-9);
-    ticks.push_back(offset + std::max(0LL, static_cast<long long>(k)) * period);
-  }
-  return ticks;
+// The first tick offset + k period (integer k >= 0) at or after t_start, as the Simulator
+// would take it for its events.
+long long FirstTick(long long offset, long long period, double tick_s, double t_start) {
+  const double k = std::ceil((t_start - static_cast<double>(offset) * tick_s) /
+                                 (static_cast<double>(period) * tick_s) -
+                             1e-9);
+  return offset + std::max(0LL, static_cast<long long>(k)) * period;
 }
 
 // Instants closer than this coincide (the Simulator's rule).
@@ -183,7 +219,7 @@ HybridStatistics SimulateWithCvode(const HybridSystem& system, const Clocks& clo
                 Str(system.num_held) + " held)");
     return value;
   };
-  DigitalControllers controllers(system);
+  DigitalControllers controllers(system, clocks);
   Eigen::VectorXd u(plant.num_inputs());
   const auto input = [&](double t) -> Eigen::VectorXd {
     const Eigen::VectorXd w_t = external(t);   // may throw: not inside the comma initialiser
@@ -194,22 +230,36 @@ HybridStatistics SimulateWithCvode(const HybridSystem& system, const Clocks& clo
   Simulator simulator(WithHeldOutputs(plant, system.num_held), options);
   HybridStatistics stats;
   // The Simulator hands every event due at an instant the same t; the first of them samples
-  // y(t_k-) for all.
+  // y(t_k-) for all, before any changes h.
   double sampled_at = std::numeric_limits<double>::quiet_NaN();
   Eigen::VectorXd y_minus;
-  for (std::size_t j = 0; j < system.digital.size(); ++j) {
+  const auto sample_once = [&](double t, const Eigen::VectorXd& x) {
+    if (t == sampled_at) return;
+    sampled_at = t;
+    ++stats.sample_instants;
+    y_minus = plant.C * x + plant.D * input(t);
+  };
+  const auto add_event = [&](long long offset_ticks, long long period_ticks, auto action) {
     PeriodicEvent event;
-    event.offset_s = static_cast<double>(clocks.offset_ticks[j]) * clocks.tick_s;
-    event.period_s = static_cast<double>(clocks.period_ticks[j]) * clocks.tick_s;
-    event.update = [&, j](double t, Eigen::VectorXd& x) {
-      if (t != sampled_at) {
-        sampled_at = t;
-        ++stats.sample_instants;
-        y_minus = plant.C * x + plant.D * input(t);
-      }
-      controllers.Update(j, y_minus);
+    event.offset_s = static_cast<double>(offset_ticks) * clocks.tick_s;
+    event.period_s = static_cast<double>(period_ticks) * clocks.tick_s;
+    event.update = [&, action](double t, Eigen::VectorXd& x) {
+      sample_once(t, x);
+      action();
     };
     simulator.AddPeriodicEvent(std::move(event));
+  };
+  for (std::size_t j = 0; j < system.digital.size(); ++j) {
+    const long long period = clocks.period_ticks[j], offset = clocks.offset_ticks[j];
+    const long long delay = clocks.delay_ticks[j];
+    const auto sample = [&controllers, &y_minus, j] { controllers.Sample(j, y_minus); };
+    const auto release = [&controllers, j] { controllers.Release(j); };
+    if (delay == period) {   // release o_{k-1}, then compute o_k, at the same instant
+      add_event(offset, period, [=] { release(), sample(); });
+      continue;
+    }
+    add_event(offset, period, sample);
+    if (delay > 0) add_event(offset + delay, period, release);
   }
   stats.cvode = simulator.Run(x0, input, sink);
   stats.method = "cvode (" + stats.cvode.linear_solver + ")";
@@ -258,8 +308,25 @@ HybridStatistics SimulateExactly(const HybridSystem& system, const Clocks& clock
   const Eigen::MatrixXd D_held = plant.D.leftCols(system.num_held);
   const double tolerance = TimeTolerance(options);
   HeldInputPropagator propagator(plant, system.num_held, clocks.tick_s);
-  DigitalControllers controllers(system);
-  std::vector<long long> next_tick = FirstTicks(clocks, options.t_start);   // of each part
+  DigitalControllers controllers(system, clocks);
+  // Per part, the next tick at which it samples and (when delayed) releases.
+  const std::size_t parts = system.digital.size();
+  std::vector<long long> next_sample(parts), next_release(parts, -1);
+  for (std::size_t i = 0; i < parts; ++i) {
+    const long long period = clocks.period_ticks[i], offset = clocks.offset_ticks[i];
+    next_sample[i] = FirstTick(offset, period, clocks.tick_s, options.t_start);
+    if (clocks.delay_ticks[i] > 0) {
+      next_release[i] =
+          FirstTick(offset + clocks.delay_ticks[i], period, clocks.tick_s, options.t_start);
+    }
+  }
+  const auto next_event = [&] {
+    long long tick = *std::min_element(next_sample.begin(), next_sample.end());
+    for (long long r : next_release) {
+      if (r >= 0) tick = std::min(tick, r);
+    }
+    return tick;
+  };
   const auto last_output = static_cast<long long>(
       std::floor((options.t_final - options.t_start) / options.output_step + 1e-9));
   const auto output_instant = [&](long long j) {
@@ -286,7 +353,7 @@ HybridStatistics SimulateExactly(const HybridSystem& system, const Clocks& clock
   HybridStatistics stats;
   long long j = 0;
   for (;;) {
-    const long long tick = *std::min_element(next_tick.begin(), next_tick.end());
+    const long long tick = next_event();
     const double t = static_cast<double>(tick) * clocks.tick_s;
     for (; j <= last_output && output_instant(j) < t - tolerance; ++j) emit(j);
     if (t > options.t_final + tolerance) break;
@@ -298,10 +365,15 @@ HybridStatistics SimulateExactly(const HybridSystem& system, const Clocks& clock
     x_tick = tick;
     chained_output.reset();
     const Eigen::VectorXd y_minus = plant.C * x + D_held * controllers.held();
-    for (std::size_t i = 0; i < next_tick.size(); ++i) {
-      if (next_tick[i] != tick) continue;
-      controllers.Update(i, y_minus);
-      next_tick[i] += clocks.period_ticks[i];
+    for (std::size_t i = 0; i < parts; ++i) {
+      if (next_release[i] == tick) {
+        controllers.Release(i);
+        next_release[i] += clocks.period_ticks[i];
+      }
+      if (next_sample[i] == tick) {
+        controllers.Sample(i, y_minus);
+        next_sample[i] += clocks.period_ticks[i];
+      }
     }
     ++stats.sample_instants;
     if (j <= last_output && std::abs(output_instant(j) - t) <= tolerance) emit(j++);
@@ -309,6 +381,155 @@ HybridStatistics SimulateExactly(const HybridSystem& system, const Clocks& clock
   stats.exponentials = propagator.exponentials();
   stats.method = "exact";
   return stats;
+}
+
+// The frame-lifted loop, built by applying each event of the frame, in order, to the map
+// from [z_0; e] to the current state: rows `block` of `map` are that block's current value.
+class FrameLifter {
+  // Rows of `map_` holding one part's output-sized block (held or pending) at `row`.
+  auto Rows(Eigen::Index row, std::size_t part) {
+    return map_.middleRows(row, system_.digital[part].system.num_outputs());
+  }
+
+ public:
+  FrameLifter(const HybridSystem& system, const Clocks& clocks,
+              const std::vector<SampledDataCut>& cuts)
+      : system_(system), clocks_(clocks), cuts_(cuts) {
+    const Eigen::Index n = system.continuous.num_states();
+    Eigen::Index rows = n;
+    for (const DigitalPart& part : system.digital) {
+      state_row_.push_back(rows);
+      rows += part.system.num_states();
+    }
+    for (const DigitalPart& part : system.digital) {
+      held_row_.push_back(rows);
+      rows += part.system.num_outputs();
+    }
+    for (std::size_t j = 0; j < system.digital.size(); ++j) {
+      pending_row_.push_back(rows);
+      if (clocks.delay_ticks[j] > 0) rows += system.digital[j].system.num_outputs();
+    }
+    num_rows_ = rows;
+    map_ = Eigen::MatrixXd::Identity(rows, rows + static_cast<Eigen::Index>(cuts.size()));
+    output_ = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(cuts.size()), map_.cols());
+  }
+
+  // The frame's events in tick order from `start`, x advanced over each gap and to the end.
+  void Run(long long start, long long frame) {
+    std::map<long long, std::vector<std::pair<std::size_t, bool>>> events;  // tick -> (part, release?)
+    for (std::size_t j = 0; j < system_.digital.size(); ++j) {
+      const long long period = clocks_.period_ticks[j];
+      const auto first = [&](long long offset) { return start + Modulo(offset - start, period); };
+      for (long long t = first(clocks_.offset_ticks[j]); t < start + frame; t += period)
+        events[t].emplace_back(j, false);
+      if (clocks_.delay_ticks[j] == 0) continue;
+      for (long long t = first(clocks_.offset_ticks[j] + clocks_.delay_ticks[j]);
+           t < start + frame; t += period)
+        events[t].emplace_back(j, true);
+    }
+    long long now = start;
+    for (const auto& [tick, due] : events) {
+      Advance(tick - now);
+      now = tick;
+      const Eigen::MatrixXd y_minus = YMinus();
+      for (const auto& [part, release] : due) {
+        if (release) Rows(held_row_[part], part) = Rows(pending_row_[part], part);
+      }
+      for (const auto& [part, release] : due) {
+        if (!release) Sample(part, y_minus);
+      }
+    }
+    Advance(start + frame - now);
+  }
+
+  StateSpace Lifted() const {
+    const Eigen::Index k = static_cast<Eigen::Index>(cuts_.size());
+    StateSpace lifted;
+    lifted.A = map_.leftCols(num_rows_);
+    lifted.B = map_.rightCols(k);
+    lifted.C = output_.leftCols(num_rows_);
+    lifted.D = output_.rightCols(k);
+    return lifted;
+  }
+
+ private:
+  static long long Modulo(long long a, long long b) { return ((a % b) + b) % b; }
+
+  Eigen::MatrixXd Held() const {
+    Eigen::MatrixXd h = Eigen::MatrixXd::Zero(system_.num_held, map_.cols());
+    for (std::size_t j = 0; j < system_.digital.size(); ++j) {
+      const DigitalPart& part = system_.digital[j];
+      h += part.hold * map_.middleRows(held_row_[j], part.system.num_outputs());
+    }
+    return h;
+  }
+
+  Eigen::MatrixXd YMinus() const {
+    const StateSpace& plant = system_.continuous;
+    return plant.C * map_.topRows(plant.num_states()) +
+           plant.D.leftCols(system_.num_held) * Held();
+  }
+
+  void Advance(long long ticks) {
+    if (ticks == 0) return;
+    auto found = zoh_.find(ticks);
+    if (found == zoh_.end()) {
+      const StateSpace& plant = system_.continuous;
+      found = zoh_.emplace(ticks, DiscretizeZeroOrderHold(
+                                      plant.A, plant.B.leftCols(system_.num_held),
+                                      static_cast<double>(ticks) * clocks_.tick_s))
+                  .first;
+    }
+    const Eigen::Index n = system_.continuous.num_states();
+    const Eigen::MatrixXd held = Held();
+    map_.topRows(n) = found->second.Phi * map_.topRows(n) + found->second.Gamma * held;
+  }
+
+  void Sample(std::size_t j, const Eigen::MatrixXd& y_minus) {
+    const StateSpace& d = system_.digital[j].system;
+    const Eigen::MatrixXd v = system_.digital[j].sample * y_minus;
+    auto state = map_.middleRows(state_row_[j], d.num_states());
+    Eigen::MatrixXd output = d.C * state + d.D * v;
+    state = d.A * state + d.B * v;
+    for (std::size_t c = 0; c < cuts_.size(); ++c) {
+      if (cuts_[c].part != static_cast<int>(j)) continue;
+      output_.row(c) = output.row(cuts_[c].output);
+      output.row(cuts_[c].output).setZero();
+      output(cuts_[c].output, num_rows_ + c) = 1.0;
+    }
+    Rows(clocks_.delay_ticks[j] > 0 ? pending_row_[j] : held_row_[j], j) = output;
+  }
+
+  const HybridSystem& system_;
+  const Clocks& clocks_;
+  const std::vector<SampledDataCut>& cuts_;
+  std::vector<Eigen::Index> state_row_, held_row_, pending_row_;
+  Eigen::Index num_rows_ = 0;
+  Eigen::MatrixXd map_, output_;
+  std::map<long long, ZeroOrderHold> zoh_;
+};
+
+std::vector<std::string> FrameStateNames(const HybridSystem& system, const Clocks& clocks) {
+  std::vector<std::string> names = system.continuous.state_names;
+  names.resize(system.continuous.num_states());
+  const auto add = [&](const DigitalPart& part, const std::string& what, int count,
+                       const std::vector<std::string>& labels) {
+    for (int i = 0; i < count; ++i) {
+      const std::string label =
+          i < static_cast<int>(labels.size()) ? labels[i] : std::to_string(i + 1);
+      names.push_back(part.name + "." + what + label);
+    }
+  };
+  for (const DigitalPart& part : system.digital)
+    add(part, "", part.system.num_states(), part.system.state_names);
+  for (const DigitalPart& part : system.digital)
+    add(part, "held:", part.system.num_outputs(), part.system.output_names);
+  for (std::size_t j = 0; j < system.digital.size(); ++j) {
+    const DigitalPart& part = system.digital[j];
+    if (clocks.delay_ticks[j] > 0)
+      add(part, "pending:", part.system.num_outputs(), part.system.output_names);
+  }
+  return names;
 }
 
 }  // namespace
@@ -329,67 +550,44 @@ HybridStatistics SimulateHybrid(const HybridSystem& system, const Eigen::VectorX
   return SimulateExactly(system, clocks, x0, options, sink);
 }
 
-SampledDataLoop DiscretizeSampledDataLoop(const HybridSystem& system) {
+SampledDataSystem DiscretizeSampledData(const HybridSystem& system,
+                                        const std::vector<SampledDataCut>& cuts) {
   const Clocks clocks = CheckedClocks(system);
-  for (std::size_t j = 1; j < system.digital.size(); ++j) {
-    Require(clocks.period_ticks[j] == clocks.period_ticks[0] &&
-                clocks.offset_ticks[j] == clocks.offset_ticks[0],
-            "DiscretizeSampledDataLoop: digital part '" + system.digital[j].name +
-                "' has period_s " + Str(system.digital[j].period_s) + " and offset_s " +
-                Str(system.digital[j].offset_s) + ", part '" + system.digital[0].name + "' " +
-                Str(system.digital[0].period_s) + " and " + Str(system.digital[0].offset_s) +
-                "; a single-rate loop needs them equal");
-  }
-  const StateSpace& plant = system.continuous;
-  const Eigen::Index n = plant.num_states(), num_held = system.num_held;
-  // Column of each block of z = [x; xd_1 ... xd_m; h(t_k-); o[k-1] of the delayed parts].
-  std::vector<Eigen::Index> state_column, pending_column;
-  Eigen::Index columns = n;
-  for (const DigitalPart& part : system.digital) {
-    state_column.push_back(columns);
-    columns += part.system.num_states();
-  }
-  const Eigen::Index held_column = columns;
-  columns += num_held;
-  for (const DigitalPart& part : system.digital) {
-    pending_column.push_back(columns);
-    if (part.one_sample_delay) columns += part.system.num_outputs();
-  }
-
-  // Each quantity of the instant as a row map of z.
-  Eigen::MatrixXd y_minus = Eigen::MatrixXd::Zero(plant.num_outputs(), columns);
-  y_minus.leftCols(n) = plant.C;
-  y_minus.middleCols(held_column, num_held) = plant.D.leftCols(num_held);
-  Eigen::MatrixXd held = Eigen::MatrixXd::Zero(num_held, columns);
-  Eigen::MatrixXd transition = Eigen::MatrixXd::Zero(columns, columns);
+  long long frame = 1, start = clocks.offset_ticks.front();
   for (std::size_t j = 0; j < system.digital.size(); ++j) {
-    const DigitalPart& part = system.digital[j];
-    const StateSpace& d = part.system;
-    const Eigen::MatrixXd v = part.sample * y_minus;
-    Eigen::MatrixXd output = d.D * v;
-    output.middleCols(state_column[j], d.num_states()) += d.C;
-    transition.middleRows(state_column[j], d.num_states()) = d.B * v;
-    transition.block(state_column[j], state_column[j], d.num_states(), d.num_states()) += d.A;
-    if (part.one_sample_delay) {
-      held.middleCols(pending_column[j], d.num_outputs()) += part.hold;
-      transition.middleRows(pending_column[j], d.num_outputs()) = output;
-    } else {
-      held += part.hold * output;
-    }
+    frame = std::lcm(frame, clocks.period_ticks[j]);
+    start = std::min(start, clocks.offset_ticks[j]);
   }
-  const ZeroOrderHold zoh = DiscretizeZeroOrderHold(
-      plant.A, plant.B.leftCols(num_held),
-      static_cast<double>(clocks.period_ticks[0]) * clocks.tick_s);
-  transition.topRows(n) = zoh.Gamma * held;
-  transition.topLeftCorner(n, n) += zoh.Phi;
-  transition.middleRows(held_column, num_held) = held;
-
-  SampledDataLoop loop;
-  loop.transition = std::move(transition);
-  loop.num_continuous_states = static_cast<int>(n);
-  loop.period_s = system.digital[0].period_s;
-  loop.offset_s = system.digital[0].offset_s;
-  return loop;
+  std::vector<std::string> names;
+  for (const SampledDataCut& cut : cuts) {
+    Require(cut.part >= 0 && cut.part < static_cast<int>(system.digital.size()),
+            "DiscretizeSampledData: cut on part " + Str(cut.part) + ", expected 0.." +
+                Str(system.digital.size() - 1));
+    const DigitalPart& part = system.digital[cut.part];
+    Require(cut.output >= 0 && cut.output < part.system.num_outputs(),
+            "DiscretizeSampledData: cut on output " + Str(cut.output) + " of part '" + part.name +
+                "', which has " + Str(part.system.num_outputs()));
+    Require(clocks.period_ticks[cut.part] == frame,
+            "DiscretizeSampledData: part '" + part.name + "' samples " +
+                Str(frame / clocks.period_ticks[cut.part]) +
+                " times per frame; a loop can be opened only at a part that samples once per "
+                "frame (the slowest rate)");
+    names.push_back(part.name + "." +
+                    (cut.output < static_cast<int>(part.system.output_names.size())
+                         ? part.system.output_names[cut.output]
+                         : std::to_string(cut.output + 1)));
+  }
+  FrameLifter lifter(system, clocks, cuts);
+  lifter.Run(start, frame);
+  SampledDataSystem result;
+  result.system = lifter.Lifted();
+  result.system.state_names = FrameStateNames(system, clocks);
+  result.system.input_names = names;
+  result.system.output_names = names;
+  result.num_continuous_states = system.continuous.num_states();
+  result.frame_s = static_cast<double>(frame) * clocks.tick_s;
+  result.start_s = static_cast<double>(start) * clocks.tick_s;
+  return result;
 }
 
 }  // namespace adam

@@ -5,15 +5,18 @@
 // Continuous part (plant and analog segments), inputs stacked as u = [h; w]:
 //   dx/dt = A x + B [h; w(t)],   y = C x + D [h; w(t)],
 // h (the first num_held inputs) held by the digital parts, w(t) the external inputs.
-// Digital part j, period T_j = n_j tau and offset m_j tau (tau the base tick, n_j >= 1 and
-// m_j >= 0 integers), at the instants t_k = m_j tau + k T_j (integer k, never accumulated):
+// Digital part j, period T_j = n_j tau, offset m_j tau and computation delay d_j tau (tau the
+// base tick, n_j >= 1, m_j >= 0 and 0 <= d_j <= n_j integers), at the instants
+// t_k = m_j tau + k T_j (integer k, never accumulated):
 //   sample   v_k = S_j y(t_k-)                  (y with every h as held just before t_k)
 //   output   o_k = Cd xd_k + Dd v_k
 //   update   xd_{k+1} = Ad xd_k + Bd v_k
-//   hold     H_j o_k on [t_k, t_{k+1})          (H_j o_{k-1} with a one-sample delay)
+//   hold     H_j o_k on [t_k + d_j tau, t_{k+1} + d_j tau)   (before that H_j o_{k-1})
 //   h = sum_j (held value of part j).
-// All parts due at an instant sample the same y(t_k-) before any of them updates, so the order
-// of `digital` does not matter. Digital states and held values start at zero (o_{-1} = 0).
+// The delay is the computer's computation time: a fraction of a sample, or a whole sample
+// (d_j = n_j: o_k reaches the loop at t_{k+1}, a one-sample delay). All events due at an
+// instant see the same y(t_k-) before any of them changes h, so the order of `digital` does not
+// matter. Digital states and held values start at zero (o_{-1} = 0).
 //
 // Outputs: the sink receives the continuous state x and [y; h] at t_start + j output_step.
 // An output at a sample instant shows the values after the update (the new held h, and y with
@@ -56,14 +59,16 @@ struct DigitalPart {
   double offset_s = 0.0;     // first instant, an integer multiple (>= 0) of the base tick
   Eigen::MatrixXd sample;    // v = sample * y: system inputs x continuous outputs
   Eigen::MatrixXd hold;      // h += hold * o: num_held x system outputs
-  bool one_sample_delay = false;   // computation delay: hold o_{k-1} from t_k
+  double computation_delay_s = 0.0;   // o_k held from t_k + delay; 0..period_s, whole ticks
 };
 
 struct HybridSystem {
   StateSpace continuous;     // inputs [h; w], the first num_held held
   int num_held = 0;
   std::vector<DigitalPart> digital;   // at least one
-  double base_tick_s = 0.0;  // tau; 0 means the shortest period
+  // tau; 0 means the longest tick that divides every period, offset and delay (at most 10^4
+  // ticks per shortest period).
+  double base_tick_s = 0.0;
 };
 
 enum class HybridMethod { kAuto, kCvode, kExact };
@@ -84,21 +89,36 @@ HybridStatistics SimulateHybrid(const HybridSystem& system, const Eigen::VectorX
                                 const InputFunction& w, const SimulationOptions& options,
                                 OutputSink& sink, HybridMethod method = HybridMethod::kAuto);
 
-// The sampled-data loop of a single-rate system (every part with the same period and offset)
-// with w = 0, as one discrete system over a period T: z[k+1] = transition z[k], with the frame
-// state just before the instant t_k
-//   z_k = [x(t_k); xd_1[k]; ...; xd_m[k]; h(t_k-); o_j[k-1] of each delayed part j],
-// x advanced over each period by the zero-order hold of (A, B_h) over T. Starting at an instant
-// with zero digital states and held values, z_0 = [x(t_0); 0]. The reference that the
-// simulation is checked against (tests, tools/bench/bench_hybrid.cc).
-struct SampledDataLoop {
-  Eigen::MatrixXd transition;
+// The sampled-data loop as one discrete LTI system over its frame: the least common multiple
+// of the parts' periods (one period when they are equal), frame-lifted by composing the events
+// inside it, with w = 0. The frame state, just before the instant t_f = frame start,
+//   z_f = [x(t_f); xd_1 ... xd_m; held o of each part; pending o of each delayed part],
+// with x advanced between events by the zero-order hold of (A, B_h) over the gap. Starting just
+// before a frame start with zero digital states and held values, z_0 = [x(t_0); 0]. Its
+// eigenvalues are the loop's z-roots for the frame period (the reference the simulation is
+// checked against: tests, tools/bench/bench_hybrid.cc).
+//
+// Cuts open the loop at a part's output channels, for margins and loop frequency responses at
+// z = e^(i omega T): there the value the part computes is replaced by an input e_k (which then
+// goes through the computation delay and the hold as the computed value would), and the
+// computed value is an output, so that closing e = o restores the loop. Each cut part must
+// sample once per frame (its period the frame).
+struct SampledDataCut {
+  int part = 0;       // index into HybridSystem::digital
+  int output = 0;     // the part's output channel
+};
+struct SampledDataSystem {
+  // Discrete over frame_s: z[f+1] = A z[f] + B e[f], o[f] = C z[f] + D e[f]; one input and one
+  // output per cut, named "<part>.<output name>".
+  StateSpace system;
   int num_continuous_states = 0;   // x is the head of z
-  double period_s = 0.0, offset_s = 0.0;
+  double frame_s = 0.0;
+  double start_s = 0.0;            // the first frame start (the earliest part's offset)
 };
 
-// Same checks as SimulateHybrid, and std::invalid_argument when the parts' periods or offsets
-// differ.
-SampledDataLoop DiscretizeSampledDataLoop(const HybridSystem& system);
+// Same checks as SimulateHybrid, and std::invalid_argument for a cut naming no part or output,
+// or on a part that samples more than once per frame.
+SampledDataSystem DiscretizeSampledData(const HybridSystem& system,
+                                        const std::vector<SampledDataCut>& cuts = {});
 
 }  // namespace adam

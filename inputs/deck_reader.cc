@@ -742,7 +742,7 @@ constexpr GainSchedule::Variable kScheduleVariableValues[] = {
     GainSchedule::Variable::kVelocity, GainSchedule::Variable::kDynamicPressure};
 const std::vector<std::string> kSegmentKeys = {
     "name",    "kind",      "inputs",      "measurements",   "blocks", "connections", "outputs",
-    "sample_time", "offset", "discretization", "one_sample_delay"};
+    "sample_time", "offset", "discretization", "one_sample_delay", "computation_delay"};
 constexpr Discretization kDiscretizations[] = {
     Discretization::kZeroOrderHold, Discretization::kTustin, Discretization::kMatched};
 const std::vector<std::string> kCommonBlockKeys = {"name", "type", "gain", "schedule"};
@@ -1044,7 +1044,8 @@ class FcsReader {
   static void ReadSampling(const YamlMap& map, Segment* segment) {
     const std::optional<YamlEntry> sample_time = map.Optional("sample_time");
     if (!sample_time) {
-      for (const char* key : {"offset", "discretization", "one_sample_delay"}) {
+      for (const char* key :
+           {"offset", "discretization", "one_sample_delay", "computation_delay"}) {
         if (const std::optional<YamlEntry> entry = map.Optional(key)) {
           entry->Fail(entry->key() + " needs sample_time (a digital segment)");
         }
@@ -1061,8 +1062,22 @@ class FcsReader {
     if (const std::optional<YamlEntry> method = map.Optional("discretization")) {
       segment->discretization = ReadKind(*method, kDiscretizations, DiscretizationName);
     }
-    if (const std::optional<YamlEntry> delay = map.Optional("one_sample_delay")) {
-      segment->one_sample_delay = delay->AsBool();
+    ReadComputationDelay(map, segment);
+  }
+
+  // `one_sample_delay: true` is `computation_delay: T`; a deck gives one or the other.
+  static void ReadComputationDelay(const YamlMap& map, Segment* segment) {
+    const std::optional<YamlEntry> one_sample = map.Optional("one_sample_delay");
+    const std::optional<YamlEntry> delay = map.Optional("computation_delay");
+    if (one_sample && delay) {
+      delay->Fail(delay->key() + " and one_sample_delay both given; give one");
+    }
+    if (one_sample && one_sample->AsBool()) segment->computation_delay_s = segment->sample_time_s;
+    if (!delay) return;
+    segment->computation_delay_s = delay->AsDouble();
+    if (!(segment->computation_delay_s >= 0.0 &&
+          segment->computation_delay_s <= segment->sample_time_s)) {
+      delay->FailExpected("a time in [0, sample_time]");
     }
   }
 

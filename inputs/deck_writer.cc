@@ -320,7 +320,7 @@ void WriteSegment(std::ostream& out, const Segment& segment) {
     out << "      sample_time: " << Number(segment.sample_time_s) << "\n";
     out << "      offset: " << Number(segment.offset_s) << "\n";
     out << "      discretization: " << DiscretizationName(segment.discretization) << "\n";
-    out << "      one_sample_delay: " << (segment.one_sample_delay ? "true" : "false") << "\n";
+    out << "      computation_delay: " << Number(segment.computation_delay_s) << "\n";
   }
   WriteBlocks(out, segment);
   WriteConnections(out, "connections", segment.connections, &Connection::input,

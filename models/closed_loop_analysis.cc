@@ -17,13 +17,32 @@ namespace {
 
 // The loop transfer L = -G of the cut channels (the last `count` inputs and outputs of a
 // broken loop, engine/interconnection.h), as a function of frequency.
-LoopFunction CutLoop(const StateSpace& open, int count) {
-  const auto evaluator = std::make_shared<FrequencyEvaluator>(open);
+LoopFunction CutLoop(const StateSpace& open, int count, double sample_time_s = 0.0) {
+  const auto evaluator = std::make_shared<FrequencyEvaluator>(open, sample_time_s);
   const int inputs = open.num_inputs(), outputs = open.num_outputs();
   return [evaluator, inputs, outputs, count](double omega_rad_s) {
     const Eigen::MatrixXcd g = evaluator->At(omega_rad_s);
     return Eigen::MatrixXcd(-g.block(outputs - count, inputs - count, count, count));
   };
+}
+
+// The cut at digital segment output "<segment>.<output>" of a hybrid loop (BuildHybrid names
+// each digital part after its segment, its outputs after the segment's).
+SampledDataCut DigitalOutputCut(const HybridSystem& hybrid, const std::string& name) {
+  std::string known;
+  for (std::size_t j = 0; j < hybrid.digital.size(); ++j) {
+    const DigitalPart& part = hybrid.digital[j];
+    const std::vector<std::string>& outputs = part.system.output_names;
+    for (std::size_t k = 0; k < outputs.size(); ++k) {
+      const std::string candidate = part.name + "." + outputs[k];
+      if (candidate == name) return {static_cast<int>(j), static_cast<int>(k)};
+      known += (known.empty() ? "" : ", ") + candidate;
+    }
+  }
+  throw std::invalid_argument(
+      "cannot open the sampled-data loop at '" + name +
+      "': it has a transfer function only where a digital segment's output enters the loop; "
+      "open it at one of: " + known);
 }
 
 void CheckBlock(const ClosedLoopBuilder& builder, const std::string& block) {
@@ -134,18 +153,18 @@ SampledRootLocus ComputeSampledRootLocus(const AeroelasticPlant& plant, const Ae
   CheckFlutterOptions(options, "z-plane root locus");
   auto loop = [&](double velocity) {
     const FlightCondition condition{options.density, velocity};
-    return DiscretizeSampledDataLoop(builder.BuildHybrid(
+    return DiscretizeSampledData(builder.BuildHybrid(
         BuildAeroelasticStateSpace(plant.structure, plant.reference, fit, condition), condition,
         multipliers));
   };
   const ParameterizedMatrix transition = [&loop](double velocity) {
-    return loop(velocity).transition;
+    return loop(velocity).system.A;
   };
   RootLocusOptions locus_options;
   locus_options.boundary = StabilityBoundary::kDiscrete;
   locus_options.crossing_tolerance = options.speed_tolerance;
   SampledRootLocus result;
-  result.period_s = loop(options.velocities.front()).period_s;
+  result.period_s = loop(options.velocities.front()).frame_s;
   result.density = options.density;
   result.velocities = options.velocities;
   result.locus = TrackRootLocus(transition, options.velocities, locus_options);
@@ -175,6 +194,19 @@ SampledRootLocus ComputeSampledRootLocus(const AeroelasticPlant& plant, const Ae
   return result;
 }
 
+SampledDataSystem BuildSampledLoop(const AeroelasticPlant& plant, const AeroFit& fit,
+                                   const ClosedLoopBuilder& builder,
+                                   const FlightCondition& condition,
+                                   const std::vector<std::string>& open_at,
+                                   const GainMultipliers& multipliers) {
+  const HybridSystem hybrid = builder.BuildHybrid(
+      BuildAeroelasticStateSpace(plant.structure, plant.reference, fit, condition), condition,
+      multipliers);
+  std::vector<SampledDataCut> cuts;
+  for (const std::string& name : open_at) cuts.push_back(DigitalOutputCut(hybrid, name));
+  return DiscretizeSampledData(hybrid, cuts);
+}
+
 MarginSurvey SurveyMargins(const AeroelasticPlant& plant, const AeroFit& fit,
                            const ClosedLoopBuilder& builder, double density,
                            const std::vector<double>& velocities,
@@ -182,33 +214,55 @@ MarginSurvey SurveyMargins(const AeroelasticPlant& plant, const AeroFit& fit,
                            const std::vector<double>& frequencies_rad_s,
                            const MarginRequirement& requirement) {
   if (cuts.empty()) throw std::invalid_argument("margins: no loop to open");
+  const bool sampled = builder.fcs().sampled_data();
+  // The closed loop's growth rate, and the loop opened at some cuts, at one condition.
+  const auto growth_rate = [&](const FlightCondition& condition) {
+    if (!sampled) {
+      return ComputeEigenvalues(BuildClosedLoop(plant, fit, builder, condition).A).real().maxCoeff();
+    }
+    const SampledDataSystem loop = BuildSampledLoop(plant, fit, builder, condition);
+    return std::log(ComputeEigenvalues(loop.system.A).cwiseAbs().maxCoeff()) / loop.frame_s;
+  };
+  const auto opened = [&](const FlightCondition& condition, const std::vector<std::string>& at) {
+    const int count = static_cast<int>(at.size());
+    if (!sampled) {
+      ClosedLoopOptions options;
+      options.open_at = at;
+      return CutLoop(BuildClosedLoop(plant, fit, builder, condition, options), count);
+    }
+    const SampledDataSystem loop = BuildSampledLoop(plant, fit, builder, condition, at);
+    return CutLoop(loop.system, count, loop.frame_s);
+  };
+
   MarginSurvey survey;
   survey.loops = cuts;
   survey.requirement = requirement;
   survey.density = density;
   survey.frequencies_rad_s = frequencies_rad_s;
+  if (sampled && !velocities.empty()) {
+    const double nyquist =
+        M_PI / BuildSampledLoop(plant, fit, builder, {density, velocities.front()}).frame_s;
+    std::vector<double>& grid = survey.frequencies_rad_s;
+    grid.erase(std::remove_if(grid.begin(), grid.end(), [nyquist](double w) { return w > nyquist; }),
+               grid.end());
+    if (grid.size() < 2) {
+      throw std::invalid_argument("margins: fewer than two frequencies of the grid lie below the "
+                                  "sampled loop's Nyquist frequency " + std::to_string(nyquist) +
+                                  " rad/time");
+    }
+  }
   for (double velocity : velocities) {
     const FlightCondition condition{density, velocity};
-    const StateSpace open =
-        BuildAeroelasticStateSpace(plant.structure, plant.reference, fit, condition);
     MarginPoint point;
     point.velocity = velocity;
-    point.max_real_eigenvalue = ComputeEigenvalues(builder.Build(open, condition).A).real().maxCoeff();
+    point.max_real_eigenvalue = growth_rate(condition);
     point.closed_loop_stable = point.max_real_eigenvalue < 0.0;
     for (const std::string& cut : cuts) {
-      ClosedLoopOptions options;
-      options.open_at = {cut};
-      point.loops.push_back(
-          ComputeLoopMargins(CutLoop(builder.Build(open, condition, options), 1),
-                             frequencies_rad_s));
+      point.loops.push_back(ComputeLoopMargins(opened(condition, {cut}), survey.frequencies_rad_s));
       point.meets_requirement.push_back(point.closed_loop_stable &&
                                         MeetsRequirement(point.loops.back(), requirement));
     }
-    ClosedLoopOptions all;
-    all.open_at = cuts;
-    point.multiloop = ComputeMultiloopMargins(
-        CutLoop(builder.Build(open, condition, all), static_cast<int>(cuts.size())),
-        frequencies_rad_s);
+    point.multiloop = ComputeMultiloopMargins(opened(condition, cuts), survey.frequencies_rad_s);
     survey.points.push_back(std::move(point));
   }
   return survey;

@@ -89,12 +89,27 @@ SampledRootLocus ComputeSampledRootLocus(const AeroelasticPlant& plant, const Ae
                                          const FlutterOptions& options,
                                          const GainMultipliers& multipliers = {});
 
+// The loop with digital segments at one flight condition as one discrete system over its
+// frame (engine/hybrid_simulation.h DiscretizeSampledData): z-roots with no cuts; with cuts,
+// opened at digital segment outputs "<segment>.<output>" (where the computer's output enters
+// the loop: a sampled-data loop has a transfer function only between samples), inputs and
+// outputs named by the cuts. std::invalid_argument for a cut that is not a digital segment's
+// output, naming the ones there are.
+SampledDataSystem BuildSampledLoop(const AeroelasticPlant& plant, const AeroFit& fit,
+                                   const ClosedLoopBuilder& builder,
+                                   const FlightCondition& condition,
+                                   const std::vector<std::string>& open_at = {},
+                                   const GainMultipliers& multipliers = {});
+
 // Margins at one speed: each loop opened alone (the others closed), and all opened together
 // for the multiloop measures. The closed loop's stability is reported beside them, since a
-// margin means something only for a stable nominal loop.
+// margin means something only for a stable nominal loop. A loop with digital segments is
+// opened at digital segment outputs and evaluated at z = e^(i omega T) (BuildSampledLoop), so
+// its margins include the sampling, the hold and the computation delay; frequencies above the
+// frame's Nyquist frequency pi / T are left out of its grid.
 struct MarginPoint {
   double velocity = 0.0;
-  double max_real_eigenvalue = 0.0;      // of the closed loop [1/time]
+  double max_real_eigenvalue = 0.0;      // of the closed loop [1/time]; ln|z| / T if sampled
   bool closed_loop_stable = false;
   std::vector<LoopMargins> loops;        // per cut
   MultiloopMargins multiloop;

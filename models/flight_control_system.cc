@@ -108,6 +108,13 @@ void CheckSegment(const Segment& segment, const ModalStructure& structure) {
         << segment.sample_time_s << "); found " << segment.offset_s;
     throw std::invalid_argument(msg.str());
   }
+  const double delay = segment.computation_delay_s;
+  if (delay != 0.0 && !(segment.digital() && delay > 0.0 && delay <= segment.sample_time_s)) {
+    std::ostringstream msg;
+    msg << "segment '" << segment.name << "': computation delay must lie in [0, sample time "
+        << segment.sample_time_s << "] of a digital segment; found " << delay;
+    throw std::invalid_argument(msg.str());
+  }
   if (segment.kind == SegmentKind::kSensor && !segment.inputs.empty()) {
     throw std::invalid_argument("segment '" + segment.name +
                                 "': a sensor segment reads the plant and declares no inputs; "
@@ -447,6 +454,11 @@ ClosedLoopBuilder::ContinuousLoop ClosedLoopBuilder::ContinuousPart(
   return loop;
 }
 
+bool FlightControlSystem::sampled_data() const {
+  return std::any_of(segments.begin(), segments.end(),
+                     [](const Segment& segment) { return segment.digital(); });
+}
+
 StateSpace ClosedLoopBuilder::Build(const StateSpace& plant, const FlightCondition& condition,
                                     const ClosedLoopOptions& options) const {
   for (const Segment& segment : fcs_.segments) {
@@ -504,7 +516,7 @@ HybridSystem ClosedLoopBuilder::BuildHybrid(const StateSpace& plant,
     part.system = RealizeSegment(i, condition, multipliers);
     part.period_s = segment.sample_time_s;
     part.offset_s = segment.offset_s;
-    part.one_sample_delay = segment.one_sample_delay;
+    part.computation_delay_s = segment.computation_delay_s;
     part.sample = Eigen::MatrixXd::Zero(part.system.num_inputs(), hybrid.continuous.num_outputs());
     for (int k = 0; k < part.system.num_inputs(); ++k) {
       const std::string name = Qualified(segment.name, part.system.input_names[k]);

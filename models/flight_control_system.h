@@ -61,12 +61,12 @@ struct Segment {
   SegmentKind kind = SegmentKind::kController;
   // A digital segment (sample_time_s > 0) samples its inputs at t_k = offset_s + k T, updates,
   // and holds its outputs until the next sample; its analog blocks are discretised by
-  // `discretization`, its z-domain blocks taken as they are; with one_sample_delay its outputs
-  // reach the loop one sample late (the computation delay).
+  // `discretization`, its z-domain blocks taken as they are; its outputs reach the loop
+  // computation_delay_s after the sample (T: a one-sample delay).
   double sample_time_s = 0.0;   // T [time]; 0: analog
   double offset_s = 0.0;        // [time], in [0, T)
   Discretization discretization = Discretization::kZeroOrderHold;
-  bool one_sample_delay = false;
+  double computation_delay_s = 0.0;   // [time], in [0, T]
   std::vector<std::string> inputs;         // controller and actuator segments
   std::vector<Measurement> measurements;   // sensor segments
   std::vector<BlockSpec> blocks;
@@ -82,6 +82,9 @@ struct FlightControlSystem {
   std::vector<Segment> segments;
   std::vector<Connection> loop;             // targets "<segment>.<input>" or "plant.<surface>"
   std::vector<std::string> external_inputs;
+
+  // With a digital segment the loop is a sampled-data system (BuildHybrid, not Build).
+  bool sampled_data() const;
 };
 
 // The names a connection may use, so that readers can check each name where it is written.

@@ -111,7 +111,7 @@ struct ProportionalLag {
     system.num_held = 1;
     system.digital.push_back(Part("p", DigitalGain(-gain), period_s, Eigen::MatrixXd::Ones(1, 1),
                                   Eigen::MatrixXd::Ones(1, 1)));
-    system.digital[0].one_sample_delay = delay;
+    system.digital[0].computation_delay_s = delay ? period_s : 0.0;
     return system;
   }
 };
@@ -172,24 +172,34 @@ TEST_P(HybridMethodTest, StartBetweenInstantsWaitsForTheFirstInstant) {
 // Fast part at T: h1 = -K1 v. Slow part at 3T, offset T: an accumulator xd+ = xd + v with
 // output -K2 (xd + v / 2) into h2. The sensor sees h1 directly (y = x + d1 h1), so a slow
 // sample taken after the fast update of the same instant would differ.
+struct TwoRates {
+  double a = 1.0, b1 = 2.0, b2 = 1.0, d1 = 0.3, k1 = 0.4, k2 = 0.2, period = 0.05;
+  HybridSystem System() const {
+    HybridSystem system;
+    system.continuous.A = Eigen::MatrixXd::Constant(1, 1, -a);
+    system.continuous.B = (Eigen::MatrixXd(1, 2) << b1, b2).finished();
+    system.continuous.C = Eigen::MatrixXd::Ones(1, 1);
+    system.continuous.D = (Eigen::MatrixXd(1, 2) << d1, 0.0).finished();
+    system.num_held = 2;
+    system.digital.push_back(Part("fast", DigitalGain(-k1), period, Eigen::MatrixXd::Ones(1, 1),
+                                  Eigen::Vector2d(1, 0)));
+    StateSpace accumulator;
+    accumulator.A = Eigen::MatrixXd::Ones(1, 1);
+    accumulator.B = Eigen::MatrixXd::Ones(1, 1);
+    accumulator.C = Eigen::MatrixXd::Constant(1, 1, -k2);
+    accumulator.D = Eigen::MatrixXd::Constant(1, 1, -k2 / 2);
+    system.digital.push_back(Part("slow", accumulator, 3 * period, Eigen::MatrixXd::Ones(1, 1),
+                                  Eigen::Vector2d(0, 1)));
+    system.digital[1].offset_s = period;
+    return system;
+  }
+};
+
 TEST_P(HybridMethodTest, TwoRatesMatchTheHandComposedRecursion) {
-  const double a = 1.0, b1 = 2.0, b2 = 1.0, d1 = 0.3, k1 = 0.4, k2 = 0.2, period = 0.05;
-  HybridSystem system;
-  system.continuous.A = Eigen::MatrixXd::Constant(1, 1, -a);
-  system.continuous.B = (Eigen::MatrixXd(1, 2) << b1, b2).finished();
-  system.continuous.C = Eigen::MatrixXd::Ones(1, 1);
-  system.continuous.D = (Eigen::MatrixXd(1, 2) << d1, 0.0).finished();
-  system.num_held = 2;
-  system.digital.push_back(Part("fast", DigitalGain(-k1), period, Eigen::MatrixXd::Ones(1, 1),
-                                Eigen::Vector2d(1, 0)));
-  StateSpace accumulator;
-  accumulator.A = Eigen::MatrixXd::Ones(1, 1);
-  accumulator.B = Eigen::MatrixXd::Ones(1, 1);
-  accumulator.C = Eigen::MatrixXd::Constant(1, 1, -k2);
-  accumulator.D = Eigen::MatrixXd::Constant(1, 1, -k2 / 2);
-  system.digital.push_back(Part("slow", accumulator, 3 * period, Eigen::MatrixXd::Ones(1, 1),
-                                Eigen::Vector2d(0, 1)));
-  system.digital[1].offset_s = period;
+  const TwoRates rates;
+  const double a = rates.a, b1 = rates.b1, b2 = rates.b2, d1 = rates.d1, k1 = rates.k1,
+               k2 = rates.k2, period = rates.period;
+  const HybridSystem system = rates.System();
   const SimulationOptions options = Options(1.5, period);
   Recording rec;
   const HybridStatistics stats = Run(system, Eigen::VectorXd::Constant(1, 1.0), options, rec);
@@ -263,7 +273,7 @@ HybridSystem OscillatorsUnderDigitalControl() {
   Eigen::MatrixXd rate = Eigen::MatrixXd::Zero(1, 4);
   rate(0, 2) = 1.0;
   system.digital.push_back(Part("damper", DigitalGain(-0.8), 0.02, rate, Eigen::Vector2d(1, 0.5)));
-  system.digital[1].one_sample_delay = true;
+  system.digital[1].computation_delay_s = 0.02;   // one sample
   return system;
 }
 
@@ -273,16 +283,17 @@ TEST_P(HybridMethodTest, DynamicMultiInputLoopMatchesTheSampledDataLoop) {
   const Eigen::Vector4d x0(0.1, -0.05, 0.0, 0.2);
   Recording rec;
   Run(system, x0, options, rec);
-  const SampledDataLoop loop = DiscretizeSampledDataLoop(system);
-  ASSERT_EQ(loop.transition.rows(), 4 + 2 + 2 + 1);
-  Eigen::VectorXd z = Eigen::VectorXd::Zero(loop.transition.rows());
+  const SampledDataSystem loop = DiscretizeSampledData(system);
+  // [x; filter states; held filter and damper outputs; the damper's pending output]
+  ASSERT_EQ(loop.system.A.rows(), 4 + 2 + 3 + 1);
+  Eigen::VectorXd z = Eigen::VectorXd::Zero(loop.system.A.rows());
   z.head(4) = x0;
   double worst = 0.0, max_state = 0.0;
   ASSERT_EQ(rec.t.size(), 101u);
   for (std::size_t k = 0; k < rec.t.size(); k += 2) {
     worst = std::max(worst, (rec.x[k] - z.head(4)).cwiseAbs().maxCoeff());
     max_state = std::max(max_state, z.head(4).cwiseAbs().maxCoeff());
-    z = loop.transition * z;
+    z = loop.system.A * z;
   }
   EXPECT_LT(worst, Tolerance(options, max_state, 50)) << "max |x| " << max_state;
 }
@@ -290,22 +301,22 @@ TEST_P(HybridMethodTest, DynamicMultiInputLoopMatchesTheSampledDataLoop) {
 // BDF orders 1-5: a 100x tighter rtol must buy at least a 10x smaller error at the instants.
 TEST(SimulateHybrid, CvodeErrorFallsWhenToleranceTightens) {
   const HybridSystem system = OscillatorsUnderDigitalControl();
-  const SampledDataLoop loop = DiscretizeSampledDataLoop(system);
+  const SampledDataSystem loop = DiscretizeSampledData(system);
   const Eigen::Vector4d x0(0.1, -0.05, 0.0, 0.2);
   const auto error_at = [&](double rtol) {
     SimulationOptions options;
     options.t_final = 0.5;
-    options.output_step = loop.period_s;
+    options.output_step = loop.frame_s;
     options.rtol = rtol;
     options.atol = rtol * 1e-4;
     Recording rec;
     SimulateHybrid(system, x0, nullptr, options, rec, HybridMethod::kCvode);
-    Eigen::VectorXd z = Eigen::VectorXd::Zero(loop.transition.rows());
+    Eigen::VectorXd z = Eigen::VectorXd::Zero(loop.system.A.rows());
     z.head(4) = x0;
     double worst = 0.0;
     for (const Eigen::VectorXd& x : rec.x) {
       worst = std::max(worst, (x - z.head(4)).cwiseAbs().maxCoeff());
-      z = loop.transition * z;
+      z = loop.system.A * z;
     }
     return worst;
   };
@@ -325,24 +336,24 @@ INSTANTIATE_TEST_SUITE_P(EachMethod, HybridMethodTest,
 
 TEST(SampledDataLoop, ProportionalLagIsTheClosedForm) {
   const ProportionalLag lag;
-  const SampledDataLoop dut = DiscretizeSampledDataLoop(lag.System());
-  // z = [x; h(t_k-)]: x+ = (phi - gamma K) x, h+ = -K x.
+  const SampledDataSystem dut = DiscretizeSampledData(lag.System());
+  // z = [x; held o]: x+ = (phi - gamma K) x, o+ = -K x.
   Eigen::Matrix2d expected;
   expected << lag.phi() - lag.gamma() * lag.gain, 0.0, -lag.gain, 0.0;
-  ASSERT_EQ(dut.transition.rows(), 2);
-  EXPECT_LT((dut.transition - expected).cwiseAbs().maxCoeff(), 1e-15);
+  ASSERT_EQ(dut.system.A.rows(), 2);
+  EXPECT_LT((dut.system.A - expected).cwiseAbs().maxCoeff(), 1e-15);
   EXPECT_EQ(dut.num_continuous_states, 1);
-  EXPECT_EQ(dut.period_s, lag.period_s);
+  EXPECT_EQ(dut.frame_s, lag.period_s);
 }
 
 TEST(SampledDataLoop, OneSampleDelayCarriesThePendingOutput) {
   const ProportionalLag lag;
-  const SampledDataLoop dut = DiscretizeSampledDataLoop(lag.System(/*delay=*/true));
-  // z = [x; h(t_k-); o[k-1]]: h_k = o[k-1], x+ = phi x + gamma o[k-1], o[k] = -K x.
+  const SampledDataSystem dut = DiscretizeSampledData(lag.System(/*delay=*/true));
+  // z = [x; held o; pending o]: held o[k-1], x+ = phi x + gamma o[k-1], o[k] = -K x.
   Eigen::Matrix3d expected;
   expected << lag.phi(), 0.0, lag.gamma(), 0.0, 0.0, 1.0, -lag.gain, 0.0, 0.0;
-  ASSERT_EQ(dut.transition.rows(), 3);
-  EXPECT_LT((dut.transition - expected).cwiseAbs().maxCoeff(), 1e-15);
+  ASSERT_EQ(dut.system.A.rows(), 3);
+  EXPECT_LT((dut.system.A - expected).cwiseAbs().maxCoeff(), 1e-15);
 }
 
 // A constant external input w = c on the lag (b_w = 1, and d_w = 0.5 into the sensor): the
@@ -443,10 +454,16 @@ TEST(SimulateHybrid, ErrorsNameThePartAndTheSizes) {
                         "of 0.03 s");
   bad = loop.System();
   bad.digital[0].offset_s = 0.05;
+  bad.base_tick_s = 0.1;
   ExpectInvalidArgument(simulate(bad), "offset_s = 0.05 s is not a whole number of base ticks");
   bad = loop.System();
+  bad.digital[0].offset_s = 0.1 / M_PI;   // no tick of 0.1 / n, n <= 10^4, divides it
+  ExpectInvalidArgument(simulate(bad),
+                        "HybridSystem: no base tick of at least 1/10000 of the shortest period "
+                        "divides every period, offset and computation delay; set base_tick_s");
+  bad = loop.System();
   bad.base_tick_s = -1.0;
-  ExpectInvalidArgument(simulate(bad), "base_tick_s must be > 0 (or 0 for the shortest period)");
+  ExpectInvalidArgument(simulate(bad), "base_tick_s must be > 0 (or 0 for the common tick)");
 
   ExpectInvalidArgument(
       [&] { SimulateHybrid(loop.System(), Eigen::VectorXd::Zero(3), nullptr, {}, rec); },
@@ -472,16 +489,109 @@ TEST(SimulateHybrid, ErrorsNameThePartAndTheSizes) {
                         "SimulateHybrid: output_step must be > 0; found 0");
 }
 
-TEST(SampledDataLoop, RefusesSeveralRates) {
-  HybridSystem system = OscillatorsUnderDigitalControl();
-  system.digital[1].period_s = 0.04;
-  ExpectInvalidArgument([&] { DiscretizeSampledDataLoop(system); },
-                        "DiscretizeSampledDataLoop: digital part 'damper' has period_s 0.04 and "
-                        "offset_s 0, part 'filter' 0.02 and 0; a single-rate loop needs them "
-                        "equal");
-  system.digital[1].period_s = 0.0;
-  ExpectInvalidArgument([&] { DiscretizeSampledDataLoop(system); },
-                        "digital part 'damper': period_s must be > 0");
+// The two-rate loop lifted over its frame (3 T from t = 0): z[f+1] = A z[f] must reproduce
+// the simulated x at every third instant.
+TEST(SampledDataSystem, TwoRateFrameIsTheProductOfTheEvents) {
+  const TwoRates rates;
+  const HybridSystem system = rates.System();
+  const SampledDataSystem lifted = DiscretizeSampledData(system);
+  EXPECT_NEAR(lifted.frame_s, 3 * rates.period, 1e-15);
+  EXPECT_EQ(lifted.start_s, 0.0);
+  SimulationOptions options;
+  options.t_final = 1.5;
+  options.output_step = lifted.frame_s;
+  Recording rec;
+  SimulateHybrid(system, Eigen::VectorXd::Constant(1, 1.0), nullptr, options, rec,
+                 HybridMethod::kExact);
+  Eigen::VectorXd z = Eigen::VectorXd::Zero(lifted.system.num_states());
+  z(0) = 1.0;
+  ASSERT_EQ(rec.t.size(), 11u);
+  for (std::size_t f = 0; f < rec.t.size(); ++f) {
+    EXPECT_NEAR(rec.x[f][0], z(0), 1e-13) << "frame " << f;
+    z = lifted.system.A * z;
+  }
+}
+
+// A computation delay d inside the sample (the modified z-transform): h = o[k-1] on
+// [t_k, t_k + d), o[k] = -K x[k] after, so
+//   x[k+1] = e^(-a (T-d)) (e^(-a d) x[k] + g(d) o[k-1]) + g(T-d) o[k],  g(t) = b (1-e^(-a t))/a.
+TEST_P(HybridMethodTest, FractionalComputationDelayIsTheModifiedZTransform) {
+  const ProportionalLag loop;
+  const double delay = 0.04;
+  HybridSystem system = loop.System();
+  system.digital[0].computation_delay_s = delay;
+  const auto g = [&](double t) { return loop.b * (1.0 - std::exp(-loop.a * t)) / loop.a; };
+  const SimulationOptions options = Options(2.0, loop.period_s);
+  Recording rec;
+  Run(system, Eigen::VectorXd::Constant(1, 1.0), options, rec);
+  ASSERT_EQ(rec.t.size(), 21u);
+  double x = 1.0, o_previous = 0.0, worst = 0.0;
+  for (std::size_t k = 0; k < rec.t.size(); ++k) {
+    worst = std::max(worst, std::abs(rec.x[k][0] - x));
+    const double o = -loop.gain * x;
+    x = std::exp(-loop.a * (loop.period_s - delay)) * (std::exp(-loop.a * delay) * x +
+                                                       g(delay) * o_previous) +
+        g(loop.period_s - delay) * o;
+    o_previous = o;
+  }
+  EXPECT_LT(worst, Tolerance(options, 1.0, 20));
+}
+
+TEST(SampledDataSystem, FractionalDelayLoopHasTheModifiedZTransformRoots) {
+  const ProportionalLag loop;
+  const double delay = 0.04;
+  HybridSystem system = loop.System();
+  system.digital[0].computation_delay_s = delay;
+  const SampledDataSystem lifted = DiscretizeSampledData(system);
+  // z = [x; held; pending]; characteristic polynomial of [x; o[k-1]]:
+  // z^2 - (phi - K g(T-d)) z + K e^(-a (T-d)) g(d) = 0 (the held row only copies pending).
+  const auto g = [&](double t) { return loop.b * (1.0 - std::exp(-loop.a * t)) / loop.a; };
+  const double p1 = -(loop.phi() - loop.gain * g(loop.period_s - delay));
+  const double p0 = loop.gain * std::exp(-loop.a * (loop.period_s - delay)) * g(delay);
+  const Eigen::VectorXcd z = Eigen::EigenSolver<Eigen::MatrixXd>(lifted.system.A).eigenvalues();
+  int matched = 0;
+  for (Eigen::Index i = 0; i < z.size(); ++i) {
+    if (std::abs(z(i) * z(i) + p1 * z(i) + p0) < 1e-14) ++matched;
+  }
+  EXPECT_EQ(matched, 2) << z.transpose();
+}
+
+// Opened at the controller's output: e replaces o, so z = [x; held] with held+ = e:
+// G(z) = o / e = -K gamma / (z - phi), and closing e = o gives z = phi - gamma K.
+TEST(SampledDataSystem, CutAtThePartOutputIsTheDiscreteLoopTransfer) {
+  const ProportionalLag lag;
+  HybridSystem system = lag.System();
+  system.digital[0].system.output_names = {"u"};
+  const SampledDataSystem open = DiscretizeSampledData(system, {{0, 0}});
+  Eigen::Matrix2d A;
+  A << lag.phi(), 0.0, 0.0, 0.0;
+  EXPECT_LT((open.system.A - A).cwiseAbs().maxCoeff(), 1e-15);
+  EXPECT_LT((open.system.B - Eigen::Vector2d(lag.gamma(), 1.0)).cwiseAbs().maxCoeff(), 1e-15);
+  EXPECT_LT((open.system.C - Eigen::RowVector2d(-lag.gain, 0.0)).cwiseAbs().maxCoeff(), 1e-15);
+  EXPECT_EQ(open.system.D(0, 0), 0.0);
+  EXPECT_EQ(open.system.input_names, std::vector<std::string>{"p.u"});
+  EXPECT_EQ(open.system.output_names, std::vector<std::string>{"p.u"});
+}
+
+TEST(SampledDataSystem, RefusesCutsItCannotLift) {
+  const TwoRates rates;
+  const HybridSystem system = rates.System();
+  ExpectInvalidArgument([&] { DiscretizeSampledData(system, {{0, 0}}); },
+                        "DiscretizeSampledData: part 'fast' samples 3 times per frame; a loop "
+                        "can be opened only at a part that samples once per frame");
+  ExpectInvalidArgument([&] { DiscretizeSampledData(system, {{2, 0}}); },
+                        "DiscretizeSampledData: cut on part 2, expected 0..1");
+  ExpectInvalidArgument([&] { DiscretizeSampledData(system, {{1, 1}}); },
+                        "DiscretizeSampledData: cut on output 1 of part 'slow', which has 1");
+  HybridSystem bad = system;
+  bad.digital[1].period_s = 0.0;
+  ExpectInvalidArgument([&] { DiscretizeSampledData(bad); },
+                        "digital part 'slow': period_s must be > 0");
+  bad = system;
+  bad.digital[1].computation_delay_s = 0.2;
+  ExpectInvalidArgument([&] { DiscretizeSampledData(bad); },
+                        "digital part 'slow': computation_delay_s must be in [0, period_s = "
+                        "0.15]; found 0.2");
 }
 
 }  // namespace

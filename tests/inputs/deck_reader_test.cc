@@ -1323,7 +1323,7 @@ TEST_F(FcsDeckTest, ReadsADigitalSegmentAndItsZDomainBlocks) {
   EXPECT_EQ(control.sample_time_s, 0.01);
   EXPECT_EQ(control.offset_s, 0.002);
   EXPECT_EQ(control.discretization, Discretization::kTustin);
-  EXPECT_TRUE(control.one_sample_delay);
+  EXPECT_EQ(control.computation_delay_s, control.sample_time_s);
   EXPECT_EQ(control.blocks[0].kind, BlockSpec::Kind::kDiscreteTransferFunction);
   EXPECT_EQ(control.blocks[0].denominator, (std::vector<double>{1, -0.2}));
 }
@@ -1341,6 +1341,19 @@ TEST_F(FcsDeckTest, RefusesSamplingKeysWithoutASampleTimeAndZBlocksInAnalogSegme
                 "{name: lead, type: discrete",
                 "fcs.segments[1].blocks[1] (discrete_transfer_function) is written in z: its "
                 "segment needs a sample_time");
+}
+
+TEST_F(FcsDeckTest, ReadsAFractionalComputationDelayAndRefusesOneOutsideTheSample) {
+  const std::string digital = "      inputs: [rate]\n      sample_time: 0.01\n";
+  const Deck deck = Read(FcsEdit("      inputs: [rate]\n", digital + "      computation_delay: 0.004\n"));
+  EXPECT_EQ(deck.fcs->segments[1].computation_delay_s, 0.004);
+  ExpectErrorAt("      inputs: [rate]\n", digital + "      computation_delay: 0.02\n", "0.02",
+                "fcs.segments[1].computation_delay must be a time in [0, sample_time]; found "
+                "'0.02'");
+  ExpectErrorAt("      inputs: [rate]\n",
+                digital + "      one_sample_delay: true\n      computation_delay: 0.002\n",
+                "0.002",
+                "fcs.segments[1].computation_delay and one_sample_delay both given; give one");
 }
 
 }  // namespace

@@ -38,7 +38,7 @@ FlightControlSystem PlungeLaw(double period_s, bool one_sample_delay) {
   loop.surface = "flap_drive";
   FlightControlSystem fcs = test_cases::MakeSingleLoop(loop);
   fcs.segments[1].sample_time_s = period_s;
-  fcs.segments[1].one_sample_delay = one_sample_delay;
+  fcs.segments[1].computation_delay_s = one_sample_delay ? period_s : 0.0;
   return fcs;
 }
 
@@ -180,8 +180,8 @@ TEST(DigitalSegment, HybridSimulationGrowsAtTheRateOfTheCriticalZRoot) {
     const HybridSystem hybrid = builder.BuildHybrid(
         BuildAeroelasticStateSpace(plant.structure, plant.reference, fit, condition), condition);
     // The predicted rate: the z-root of largest modulus near the flutter frequency.
-    const SampledDataLoop loop = DiscretizeSampledDataLoop(hybrid);
-    const Eigen::VectorXcd z = Eigen::EigenSolver<Eigen::MatrixXd>(loop.transition).eigenvalues();
+    const SampledDataSystem loop = DiscretizeSampledData(hybrid);
+    const Eigen::VectorXcd z = Eigen::EigenSolver<Eigen::MatrixXd>(loop.system.A).eigenvalues();
     std::complex<double> critical = 0.0;
     for (Eigen::Index i = 0; i < z.size(); ++i) {
       const double w = std::abs(std::arg(z(i))) / period;

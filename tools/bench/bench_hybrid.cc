@@ -1,5 +1,5 @@
 // Times the hybrid (sampled-data) simulation of engine/hybrid_simulation.h against the exact
-// discrete recursion of the same loop (DiscretizeSampledDataLoop, z[k+1] = M z[k]) in the same
+// discrete recursion of the same loop (DiscretizeSampledData, z[k+1] = M z[k]) in the same
 // process, and prints the time ratio, CVODE's statistics per sample interval and the accuracy
 // reached (max error at the sample instants relative to max |x|).
 //
@@ -87,7 +87,7 @@ adam::HybridSystem MakeLoop(int states, std::mt19937& rng) {
   controller.hold = Eigen::MatrixXd::Identity(kHeld, kHeld);
   system.digital.push_back(controller);
   for (int halvings = 0; halvings < 60; ++halvings) {
-    if (SpectralRadius(adam::DiscretizeSampledDataLoop(system).transition) < kMaxLoopRadius)
+    if (SpectralRadius(adam::DiscretizeSampledData(system).system.A) < kMaxLoopRadius)
       return system;
     system.digital[0].system.C *= 0.5;
     system.digital[0].system.D *= 0.5;
@@ -100,13 +100,13 @@ using adam::bench::BestOf;
 using adam::bench::StateStore;
 using adam::bench::Timing;
 
-void RunRecursion(const adam::SampledDataLoop& loop, const Eigen::VectorXd& x0,
+void RunRecursion(const adam::SampledDataSystem& loop, const Eigen::VectorXd& x0,
                   Eigen::MatrixXd& out) {
-  Eigen::VectorXd z = Eigen::VectorXd::Zero(loop.transition.rows()), next(z.size());
+  Eigen::VectorXd z = Eigen::VectorXd::Zero(loop.system.A.rows()), next(z.size());
   z.head(x0.size()) = x0;
   for (Eigen::Index k = 0; k < out.cols(); ++k) {
     out.col(k) = z.head(x0.size());
-    next.noalias() = loop.transition * z;
+    next.noalias() = loop.system.A * z;
     z.swap(next);
   }
 }
@@ -147,8 +147,8 @@ int main(int argc, char** argv) {
   const adam::HybridSystem system = MakeLoop(states, rng);
   Eigen::VectorXd x0 = 0.01 * Gaussian(states, 1, rng);
 
-  adam::SampledDataLoop loop;
-  const Timing discretise = BestOf(1, [&] { loop = adam::DiscretizeSampledDataLoop(system); });
+  adam::SampledDataSystem loop;
+  const Timing discretise = BestOf(1, [&] { loop = adam::DiscretizeSampledData(system); });
   const auto num_samples = static_cast<Eigen::Index>(std::floor(t_final / kPeriod + 1e-9)) + 1;
   const auto num_outputs = static_cast<Eigen::Index>(std::floor(t_final / output_step + 1e-9)) + 1;
   const auto outputs_per_sample = static_cast<Eigen::Index>(std::llround(kPeriod / output_step));
@@ -161,12 +161,12 @@ int main(int argc, char** argv) {
   const double scale = reference.cwiseAbs().maxCoeff();
   std::printf("model: %d states, %d-state controller at %g Hz (loop spectral radius %.6f), "
               "%.3g s, %ld samples, %ld outputs, best of %d\n",
-              states, kControllerStates, 1.0 / kPeriod, SpectralRadius(loop.transition), t_final,
+              states, kControllerStates, 1.0 / kPeriod, SpectralRadius(loop.system.A), t_final,
               long(num_samples), long(num_outputs), repetitions);
   std::printf("recursion: cpu %.4f s, wall %.4f s (%ld products of %ldx%ld; loop "
               "discretisation cpu %.4f s once)\n",
               recursion.cpu_s, recursion.wall_s, long(num_samples),
-              long(loop.transition.rows()), long(loop.transition.rows()), discretise.cpu_s);
+              long(loop.system.A.rows()), long(loop.system.A.rows()), discretise.cpu_s);
   std::printf("%-6s %-6s %6s %8s %8s %7s %7s %7s %6s %7s %6s %5s %9s\n", "method", "solver",
               "rtol", "cpu_s", "wall_s", "ratio", "ratio_w", "steps", "st/smp", "nfe",
               "nsetup", "nexp", "max_err");
