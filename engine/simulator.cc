@@ -19,7 +19,9 @@
 #include <cstring>
 #include <exception>
 #include <limits>
+#include <map>
 #include <optional>
+#include <set>
 #include <sstream>
 #include <stdexcept>
 #include <utility>
@@ -41,6 +43,7 @@ constexpr double kAlwaysSolveEpsLin = 1e-300;
 // round-off (cond(V) eps <= 1e-8 relative), so a looser test only skips the confirming
 // iteration: 1.5 -> 1.1 iterations per step on the benchmark, same accuracy.
 constexpr double kModalNonlinConvCoef = 1.0;
+constexpr double kDefaultNonlinConvCoef = 0.1;   // CVODE's, for the matrix-based solvers
 // Sparse storage (KLU, sparse right-hand side) pays off below this fill and above this size.
 constexpr double kMaxSparseDensity = 0.10;
 constexpr int kMinSparseStates = 200;
@@ -337,10 +340,10 @@ struct EventClock {
   double Instant() const { return event->offset_s + static_cast<double>(k) * event->period_s; }
 };
 
-// What an integration needs to know: the system, the options and the chosen linear solver.
-struct Problem {
+// One regime's dynamics and the linear-solver set-up chosen for it.
+struct Dynamics {
   StateSpace system;
-  SimulationOptions options;
+  Eigen::VectorXd state_offset, output_offset;   // f, e (empty: zero)
   LinearSolverKind kind = LinearSolverKind::kDense;
   std::string description;
   std::optional<ModalDecomposition> modal;
@@ -348,14 +351,47 @@ struct Problem {
   std::vector<sunindextype> sparse_diagonal;   // position of A(j, j) in sparse_a's values
 };
 
+// Chooses the linear solver for `dynamics.system.A` (kAuto resolution, modal fallback).
+void ChooseLinearSolver(LinearSolverKind requested, Dynamics* dynamics) {
+  Dynamics& d = *dynamics;
+  const Eigen::MatrixXd& A = d.system.A;
+  const double n = static_cast<double>(A.rows());
+  const double density = static_cast<double>((A.array() != 0.0).count()) / (n * n);
+  const bool sparse = density < kMaxSparseDensity && A.rows() > kMinSparseStates;
+  std::string refusal;
+  if (requested == LinearSolverKind::kModal || requested == LinearSolverKind::kAuto) {
+    d.modal = DecomposeModally(A, &refusal);
+  }
+  if (d.modal) {
+    d.kind = LinearSolverKind::kModal;
+  } else if (requested == LinearSolverKind::kAuto) {
+    d.kind = sparse ? LinearSolverKind::kKlu : LinearSolverKind::kDense;
+  } else if (requested == LinearSolverKind::kModal) {
+    d.kind = LinearSolverKind::kDense;
+  } else {
+    d.kind = requested;
+  }
+  d.description = KindName(d.kind);
+  if (!refusal.empty()) d.description += " (modal refused: " + refusal + ")";
+  if (sparse || d.kind == LinearSolverKind::kKlu) {
+    d.sparse_a = SparseWithDiagonal(A);
+    for (Eigen::Index j = 0; j < A.cols(); ++j) {
+      const sunindextype* begin = d.sparse_a->innerIndexPtr() + d.sparse_a->outerIndexPtr()[j];
+      const sunindextype* end = d.sparse_a->innerIndexPtr() + d.sparse_a->outerIndexPtr()[j + 1];
+      d.sparse_diagonal.push_back(std::lower_bound(begin, end, j) - d.sparse_a->innerIndexPtr());
+    }
+  }
+}
+
 // One CVODE integration: owns the SUNDIALS objects (destroyed in reverse order: CVODE memory
 // first, context last) and the state the C callbacks need.
 class Integration {
  public:
-  Integration(const Problem& problem, const InputFunction& input, double t0,
+  Integration(const Dynamics& dynamics, const SimulationOptions& options,
+              const InputFunction& input, const RootEvent* roots, double t0,
               const Eigen::VectorXd& x0)
-      : problem_(problem), input_(input) {
-    const auto n = static_cast<sunindextype>(problem.system.num_states());
+      : dynamics_(&dynamics), input_(input), roots_(roots) {
+    const auto n = static_cast<sunindextype>(dynamics.system.num_states());
     SUNContext ctx = nullptr;
     if (SUNContext_Create(nullptr, &ctx) != 0) throw NumericalError("SUNContext_Create failed");
     context_.reset(ctx);
@@ -368,39 +404,69 @@ class Integration {
     void* mem = cvode_.get();
     Check(CVodeSetErrHandlerFn(mem, &Integration::HandleError, this), "CVodeSetErrHandlerFn");
     Check(CVodeInit(mem, &Integration::Rhs, t0, state_.get()), "CVodeInit");
-    Check(CVodeSStolerances(mem, problem.options.rtol, problem.options.atol), "CVodeSStolerances");
+    Check(CVodeSStolerances(mem, options.rtol, options.atol), "CVodeSStolerances");
     Check(CVodeSetUserData(mem, this), "CVodeSetUserData");
-    Check(CVodeSetMaxNumSteps(mem, problem.options.max_steps), "CVodeSetMaxNumSteps");
+    Check(CVodeSetMaxNumSteps(mem, options.max_steps), "CVodeSetMaxNumSteps");
+    if (roots_) {
+      const int count = static_cast<int>(roots_->names.size());
+      Check(CVodeRootInit(mem, count, &Integration::RootFunctions), "CVodeRootInit");
+      // A function that is zero at a restart and stays zero is masked until it moves away; the
+      // warning saying so is expected (a trajectory on a breakpoint), not a failure.
+      Check(CVodeSetNoInactiveRootWarn(mem), "CVodeSetNoInactiveRootWarn");
+      roots_found_.resize(static_cast<std::size_t>(count));
+      root_values_.resize(count);
+    }
     AttachLinearSolver(n);
-    totals_.linear_solver = problem.description;
+    totals_.linear_solver = dynamics.description;
   }
 
   Eigen::Map<Eigen::VectorXd> StateMap() {
-    return {N_VGetArrayPointer(state_.get()), problem_.system.num_states()};
+    return {N_VGetArrayPointer(state_.get()), dynamics_->system.num_states()};
   }
 
   void SetStopTime(double t_stop) { Check(CVodeSetStopTime(cvode_.get(), t_stop), "CVodeSetStopTime"); }
 
-  // Advances to t_out (CV_NORMAL: CVODE's own steps, interpolated at t_out).
-  void AdvanceTo(double t_out) {
+  // Advances to t_out (CV_NORMAL: CVODE's own steps, interpolated at t_out); returns the root's
+  // time if CVODE stopped at one first.
+  std::optional<double> AdvanceTo(double t_out) {
     double t_reached = 0.0;
     const int flag = CVode(cvode_.get(), t_out, state_.get(), &t_reached, CV_NORMAL);
     if (pending_) std::rethrow_exception(std::exchange(pending_, nullptr));
     if (flag < 0) ThrowFailure(flag);
+    if (flag != CV_ROOT_RETURN) return std::nullopt;
+    return t_reached;
   }
 
-  // Restarts from (t, x): a discrete update made the history invalid.
-  void Restart(double t, const Eigen::VectorXd& x) {
+  // The crossing directions of the last root (+1 rising, -1 falling, 0 none).
+  const std::vector<int>& RootsFound() {
+    Check(CVodeGetRootInfo(cvode_.get(), roots_found_.data()), "CVodeGetRootInfo");
+    return roots_found_;
+  }
+
+  // Restarts from (t, x) with `dynamics`: a discrete update or a regime change made the history
+  // invalid. After a periodic event in the same dynamics the last step size is a good first
+  // step (a held input changed). After a root, or in new dynamics, it may be far too long for
+  // the restart at order 1 (a regime that BDF integrates exactly, e.g. free flight, lets the
+  // step grow without bound; a bounce leaves the state at 0, where atol rules), and CVODE's
+  // seven error-test failures per step would not cut it down: CVODE estimates it (init step 0).
+  void Restart(double t, const Eigen::VectorXd& x, const Dynamics& dynamics,
+               bool keep_step_size) {
     double last_step = 0.0;
     Check(CVodeGetLastStep(cvode_.get(), &last_step), "CVodeGetLastStep");
     Accumulate(&totals_);
+    if (&dynamics != dynamics_) {
+      dynamics_ = &dynamics;
+      AttachLinearSolver(static_cast<sunindextype>(x.size()));
+      keep_step_size = false;
+    }
+    if (!keep_step_size) last_step = 0.0;
     StateMap() = x;
     Check(CVodeReInit(cvode_.get(), t, state_.get()), "CVodeReInit");
-    if (last_step > 0.0) Check(CVodeSetInitStep(cvode_.get(), last_step), "CVodeSetInitStep");
+    Check(CVodeSetInitStep(cvode_.get(), last_step), "CVodeSetInitStep");
   }
 
   Eigen::VectorXd Input(double t) const {
-    const int m = problem_.system.num_inputs();
+    const int m = dynamics_->system.num_inputs();
     if (!input_) return Eigen::VectorXd::Zero(m);
     Eigen::VectorXd u = input_(t);
     if (u.size() != m)
@@ -410,24 +476,28 @@ class Integration {
     return u;
   }
 
+  // The modal solvers' refreshes live outside CVODE and span the whole run; their
+  // eigendecompositions are counted by the Simulator.
   SolverStatistics Statistics() {
     SolverStatistics result = totals_;
     Accumulate(&result);
-    if (problem_.kind == LinearSolverKind::kModal) {
-      result.jac_evals = 1;   // the eigendecomposition, done once by the Simulator
-      result.linear_setups = modal_solver_.refreshes;
-    }
+    result.linear_setups += modal_solver_.refreshes;
     return result;
   }
 
  private:
+  // (Re)attaches the linear solver of the current dynamics; the previous one (if any) is
+  // released only after CVODE has let go of it.
   void AttachLinearSolver(sunindextype n) {
     void* mem = cvode_.get();
     SUNContext ctx = context_.get();
-    switch (problem_.kind) {
+    const LinearSolverPtr previous_solver = std::move(linear_solver_);
+    const MatrixPtr previous_matrix = std::move(matrix_);
+    switch (dynamics_->kind) {
       case LinearSolverKind::kModal:
-        modal_solver_.modal = &*problem_.modal;
+        modal_solver_.modal = &*dynamics_->modal;
         modal_solver_.cvode_mem = mem;
+        modal_solver_.gamma = std::numeric_limits<double>::quiet_NaN();   // new eigenvalues
         linear_solver_ = MakeModalLinearSolver(&modal_solver_, ctx);
         Check(CVodeSetLinearSolver(mem, linear_solver_.get(), nullptr), "CVodeSetLinearSolver");
         // CVODE treats a matrix-embedded solver as iterative and, when the residual is below
@@ -437,7 +507,7 @@ class Integration {
         Check(CVodeSetNonlinConvCoef(mem, kModalNonlinConvCoef), "CVodeSetNonlinConvCoef");
         return;
       case LinearSolverKind::kKlu:
-        matrix_.reset(SUNSparseMatrix(n, n, problem_.sparse_a->nonZeros(), CSC_MAT, ctx));
+        matrix_.reset(SUNSparseMatrix(n, n, dynamics_->sparse_a->nonZeros(), CSC_MAT, ctx));
         if (!matrix_) throw NumericalError("CVODE setup failed: SUNSparseMatrix returned null");
         linear_solver_.reset(SUNLinSol_KLU(state_.get(), matrix_.get(), ctx));
         break;
@@ -453,6 +523,8 @@ class Integration {
     Check(CVodeSetLinearSolver(mem, linear_solver_.get(), matrix_.get()), "CVodeSetLinearSolver");
     Check(CVodeSetLinSysFn(mem, &Integration::LinearSystem), "CVodeSetLinSysFn");
     Check(CVodeSetJacEvalFrequency(mem, kNeverReevaluateJacobian), "CVodeSetJacEvalFrequency");
+    // A matrix-based solver after a modal one: CVODE's defaults again.
+    Check(CVodeSetNonlinConvCoef(mem, kDefaultNonlinConvCoef), "CVodeSetNonlinConvCoef");
   }
 
   void Accumulate(SolverStatistics* into) {
@@ -463,8 +535,8 @@ class Integration {
     Check(CVodeGetNumErrTestFails(mem, &etf), "CVodeGetNumErrTestFails");
     Check(CVodeGetNumNonlinSolvIters(mem, &nli), "CVodeGetNumNonlinSolvIters");
     Check(CVodeGetNumNonlinSolvConvFails(mem, &ncf), "CVodeGetNumNonlinSolvConvFails");
-    // The modal solver's counters live outside CVODE and span the whole run (Statistics).
-    if (problem_.kind != LinearSolverKind::kModal) {
+    // The modal solver's counters live outside CVODE (Statistics).
+    if (dynamics_->kind != LinearSolverKind::kModal) {
       Check(CVodeGetNumJacEvals(mem, &jac), "CVodeGetNumJacEvals");
       Check(CVodeGetNumLinSolvSetups(mem, &setups), "CVodeGetNumLinSolvSetups");
     }
@@ -495,19 +567,40 @@ class Integration {
   static int Rhs(realtype t, N_Vector y, N_Vector ydot, void* user_data) {
     auto* self = static_cast<Integration*>(user_data);
     try {
-      const Eigen::Index n = self->problem_.system.num_states();
+      const Dynamics& d = *self->dynamics_;
+      const Eigen::Index n = d.system.num_states();
       Eigen::Map<const Eigen::VectorXd> x(N_VGetArrayPointer(y), n);
       Eigen::Map<Eigen::VectorXd> xdot(N_VGetArrayPointer(ydot), n);
-      if (self->problem_.sparse_a) {
-        xdot.noalias() = *self->problem_.sparse_a * x;
+      if (d.sparse_a) {
+        xdot.noalias() = *d.sparse_a * x;
       } else {
-        xdot.noalias() = self->problem_.system.A * x;
+        xdot.noalias() = d.system.A * x;
       }
-      if (self->problem_.system.num_inputs() > 0) xdot.noalias() += self->problem_.system.B * self->Input(t);
+      if (d.system.num_inputs() > 0) xdot.noalias() += d.system.B * self->Input(t);
+      if (d.state_offset.size() > 0) xdot += d.state_offset;
       return 0;
     } catch (...) {
       self->pending_ = std::current_exception();
       return -1;   // unrecoverable: CVODE returns, AdvanceTo rethrows
+    }
+  }
+
+  static int RootFunctions(realtype t, N_Vector y, realtype* gout, void* user_data) {
+    auto* self = static_cast<Integration*>(user_data);
+    try {
+      const Eigen::Index n = self->dynamics_->system.num_states();
+      self->root_state_ = Eigen::Map<const Eigen::VectorXd>(N_VGetArrayPointer(y), n);
+      self->roots_->functions(t, self->root_state_, self->root_values_);
+      const Eigen::Index count = static_cast<Eigen::Index>(self->roots_found_.size());
+      if (self->root_values_.size() != count)
+        throw std::invalid_argument("Simulator: root functions returned " +
+                                    Str(self->root_values_.size()) + " values at t = " + Str(t) +
+                                    " s, expected " + Str(count) + " (one per name)");
+      Eigen::Map<Eigen::VectorXd>(gout, count) = self->root_values_;
+      return 0;
+    } catch (...) {
+      self->pending_ = std::current_exception();
+      return -1;   // CV_RTFUNC_FAIL: CVODE returns, AdvanceTo rethrows
     }
   }
 
@@ -518,14 +611,14 @@ class Integration {
   static int LinearSystem(realtype, N_Vector, N_Vector, SUNMatrix M, booleantype jok,
                           booleantype* jcur, realtype gamma, void* user_data, N_Vector, N_Vector,
                           N_Vector) {
-    const Problem& problem = static_cast<Integration*>(user_data)->problem_;
+    const Dynamics& d = *static_cast<Integration*>(user_data)->dynamics_;
     if (SUNMatGetID(M) == SUNMATRIX_SPARSE) {
-      CopyIntoSunSparse(*problem.sparse_a, M);
+      CopyIntoSunSparse(*d.sparse_a, M);
       double* values = SUNSparseMatrix_Data(M);
-      Eigen::Map<Eigen::ArrayXd>(values, problem.sparse_a->nonZeros()) *= -gamma;
-      for (const sunindextype k : problem.sparse_diagonal) values[k] += 1.0;
+      Eigen::Map<Eigen::ArrayXd>(values, d.sparse_a->nonZeros()) *= -gamma;
+      for (const sunindextype k : d.sparse_diagonal) values[k] += 1.0;
     } else {
-      const Eigen::MatrixXd& A = problem.system.A;
+      const Eigen::MatrixXd& A = d.system.A;
       Eigen::Map<Eigen::MatrixXd> m(SUNDenseMatrix_Data(M), A.rows(), A.cols());
       m = -gamma * A;
       m.diagonal().array() += 1.0;
@@ -541,8 +634,11 @@ class Integration {
     self->last_message_ = std::string(module) + "::" + function + ": " + msg;
   }
 
-  const Problem& problem_;
+  const Dynamics* dynamics_;
   const InputFunction& input_;
+  const RootEvent* roots_;
+  std::vector<int> roots_found_;
+  Eigen::VectorXd root_state_, root_values_;
   std::exception_ptr pending_;
   std::string last_message_;
   SolverStatistics totals_;   // of the finished (re)initialisations
@@ -555,128 +651,243 @@ class Integration {
   CvodePtr cvode_;
 };
 
+// Consecutive roots closer than `span_s` to the one before; throws when there are too many.
+class ChatteringGuard {
+ public:
+  explicit ChatteringGuard(double span_s) : span_s_(span_s) {}
+
+  void Record(double t, const std::vector<int>& crossed, const std::vector<std::string>& names) {
+    count_ = (count_ > 0 && t - last_t_ < span_s_) ? count_ + 1 : 1;
+    last_t_ = t;
+    if (count_ <= kMaxChatteringRoots) return;
+    std::ostringstream msg;
+    msg << "root events chatter at t = " << t << " s: " << count_
+        << " consecutive roots each less than " << span_s_ << " s after the one before (last:";
+    for (std::size_t i = 0; i < crossed.size(); ++i)
+      if (crossed[i] != 0)
+        msg << " '" << names[i] << "' " << (crossed[i] > 0 ? "rising" : "falling");
+    msg << "); the trajectory slides along a switching surface (a right-hand side that is "
+           "discontinuous there pushes it back from both sides); make the switched dynamics "
+           "continuous across the surface, e.g. a steep linear zone instead of a jump";
+    throw NumericalError(msg.str());
+  }
+
+ private:
+  double span_s_;
+  double last_t_ = 0.0;
+  int count_ = 0;
+};
+
 }  // namespace
 
 // ---- Simulator --------------------------------------------------------------------------------
 
 struct Simulator::Impl {
-  Problem problem;
+  Dynamics base;   // the constructor's system
+  SimulationOptions options;
   std::vector<PeriodicEvent> events;
+  std::optional<RootEvent> roots;
+  std::map<long, Dynamics> regimes;   // built on first entry (node-stable: pointers stay valid)
   double time_tolerance = 0.0;   // instants closer than this coincide
 
-  void ChooseLinearSolver();
   Eigen::Index NumOutputIntervals() const;
   double OutputInstant(long long j) const {
-    return problem.options.t_start + static_cast<double>(j) * problem.options.output_step;
+    return options.t_start + static_cast<double>(j) * options.output_step;
   }
+  const Dynamics& RegimeDynamics(long regime);
   SolverStatistics Run(const Eigen::VectorXd& x0, const InputFunction& input, OutputSink& sink);
+  class Runner;
 };
 
-void Simulator::Impl::ChooseLinearSolver() {
-  Problem& p = problem;
-  const Eigen::MatrixXd& A = p.system.A;
-  const double n = static_cast<double>(A.rows());
-  const double density = static_cast<double>((A.array() != 0.0).count()) / (n * n);
-  const bool sparse = density < kMaxSparseDensity && A.rows() > kMinSparseStates;
-  const LinearSolverKind requested = p.options.linear_solver;
-  std::string refusal;
-  if (requested == LinearSolverKind::kModal || requested == LinearSolverKind::kAuto) {
-    p.modal = DecomposeModally(A, &refusal);
-  }
-  if (p.modal) {
-    p.kind = LinearSolverKind::kModal;
-  } else if (requested == LinearSolverKind::kAuto) {
-    p.kind = sparse ? LinearSolverKind::kKlu : LinearSolverKind::kDense;
-  } else if (requested == LinearSolverKind::kModal) {
-    p.kind = LinearSolverKind::kDense;
-  } else {
-    p.kind = requested;
-  }
-  p.description = KindName(p.kind);
-  if (!refusal.empty()) p.description += " (modal refused: " + refusal + ")";
-  if (sparse || p.kind == LinearSolverKind::kKlu) {
-    p.sparse_a = SparseWithDiagonal(A);
-    for (Eigen::Index j = 0; j < A.cols(); ++j) {
-      const sunindextype* begin = p.sparse_a->innerIndexPtr() + p.sparse_a->outerIndexPtr()[j];
-      const sunindextype* end = p.sparse_a->innerIndexPtr() + p.sparse_a->outerIndexPtr()[j + 1];
-      p.sparse_diagonal.push_back(std::lower_bound(begin, end, j) - p.sparse_a->innerIndexPtr());
-    }
-  }
-}
-
 Eigen::Index Simulator::Impl::NumOutputIntervals() const {
-  const SimulationOptions& options = problem.options;
   // The 1e-9 absorbs the rounding of (t_final - t_start) / output_step near an integer.
   return static_cast<Eigen::Index>(
       std::floor((options.t_final - options.t_start) / options.output_step + 1e-9));
 }
 
-SolverStatistics Simulator::Impl::Run(const Eigen::VectorXd& x0, const InputFunction& input,
-                                      OutputSink& sink) {
-  const StateSpace& system = problem.system;
-  const SimulationOptions& options = problem.options;
-  ThrowIfInvalid(x0.size() == system.num_states(),
-                 "x0 has " + Str(x0.size()) + " entries, the system " +
-                     Str(system.num_states()) + " states");
-  std::vector<EventClock> clocks;
-  for (const PeriodicEvent& event : events) {
-    const double first = std::ceil((options.t_start - event.offset_s) / event.period_s - 1e-9);
-    clocks.push_back({&event, std::max(0LL, static_cast<long long>(first))});
+const Dynamics& Simulator::Impl::RegimeDynamics(long regime) {
+  if (!roots || !roots->regime_system) return base;
+  const auto found = regimes.find(regime);
+  if (found != regimes.end()) return found->second;
+  AffineSystem affine = roots->regime_system(regime);
+  const StateSpace& s = affine.system;
+  const StateSpace& b = base.system;
+  const std::string which = "regime " + Str(regime) + " system";
+  s.CheckConsistent();
+  ThrowIfInvalid(s.num_states() == b.num_states() && s.num_inputs() == b.num_inputs() &&
+                     s.num_outputs() == b.num_outputs(),
+                 which + " has " + Str(s.num_states()) + " states, " + Str(s.num_inputs()) +
+                     " inputs, " + Str(s.num_outputs()) + " outputs; expected the constructor's " +
+                     Str(b.num_states()) + ", " + Str(b.num_inputs()) + ", " +
+                     Str(b.num_outputs()));
+  ThrowIfInvalid(affine.state_offset.size() == 0 || affine.state_offset.size() == s.num_states(),
+                 which + " state_offset has " + Str(affine.state_offset.size()) +
+                     " entries, expected 0 or " + Str(s.num_states()));
+  ThrowIfInvalid(
+      affine.output_offset.size() == 0 || affine.output_offset.size() == s.num_outputs(),
+      which + " output_offset has " + Str(affine.output_offset.size()) +
+          " entries, expected 0 or " + Str(s.num_outputs()));
+  Dynamics& d = regimes[regime];
+  d.system = std::move(affine.system);
+  d.state_offset = std::move(affine.state_offset);
+  d.output_offset = std::move(affine.output_offset);
+  ChooseLinearSolver(options.linear_solver, &d);
+  return d;
+}
+
+// One Run: the periodic clocks, the current regime, the CVODE integration and the output grid
+// (the step contract of simulator.h).
+class Simulator::Impl::Runner {
+ public:
+  Runner(Impl& impl, const Eigen::VectorXd& x0, const InputFunction& input, OutputSink& sink)
+      : impl_(impl), sink_(sink),
+        no_crossing_(impl.roots ? impl.roots->names.size() : 0, 0),
+        chattering_(kChatteringSpanFraction * (impl.options.t_final - impl.options.t_start)),
+        last_output_(impl.NumOutputIntervals()) {
+    const SimulationOptions& options = impl.options;
+    for (const PeriodicEvent& event : impl.events) {
+      const double first = std::ceil((options.t_start - event.offset_s) / event.period_s - 1e-9);
+      clocks_.push_back({&event, std::max(0LL, static_cast<long long>(first))});
+    }
+    Eigen::VectorXd x = x0;
+    ApplyEvents(options.t_start, x);
+    DecideRegime(options.t_start, x, no_crossing_);
+    used_.insert(current_);
+    integration_.emplace(*current_, options, input, impl.roots ? &*impl.roots : nullptr,
+                         options.t_start, x);
   }
-  const auto next_event_instant = [&] {
+
+  SolverStatistics Run() {
+    Emit(impl_.options.t_start);
+    for (;;) {
+      const double t_event = NextEventInstant();
+      const bool at_final = t_event >= impl_.options.t_final - impl_.time_tolerance;
+      const double t_stop = at_final ? impl_.options.t_final : t_event;
+      const std::optional<double> root_at_stop = IntegrateTo(t_stop);
+      HandleStop(t_stop, at_final, root_at_stop.has_value());
+      if (at_final) break;
+    }
+    SolverStatistics stats = integration_->Statistics();
+    for (const Dynamics* d : used_) stats.jac_evals += d->kind == LinearSolverKind::kModal ? 1 : 0;
+    stats.root_events = root_events_;
+    stats.periodic_instants = periodic_instants_;
+    stats.regimes = static_cast<long>(used_.size());
+    return stats;
+  }
+
+ private:
+  double NextEventInstant() const {
     double t = std::numeric_limits<double>::infinity();
-    for (const EventClock& clock : clocks) t = std::min(t, clock.Instant());
+    for (const EventClock& clock : clocks_) t = std::min(t, clock.Instant());
     return t;
-  };
+  }
+
   // Applies every event due at t (in the order they were added); true if any was.
-  const auto apply_events = [&](double t, Eigen::VectorXd& x) {
+  bool ApplyEvents(double t, Eigen::VectorXd& x) {
     bool any = false;
-    for (EventClock& clock : clocks) {
-      if (std::abs(clock.Instant() - t) > time_tolerance) continue;
+    for (EventClock& clock : clocks_) {
+      if (std::abs(clock.Instant() - t) > impl_.time_tolerance) continue;
       clock.event->update(t, x);
       ++clock.k;
       any = true;
     }
+    periodic_instants_ += any ? 1 : 0;
     return any;
-  };
+  }
 
-  Eigen::VectorXd x = x0;
-  apply_events(options.t_start, x);
-  Integration integration(problem, input, options.t_start, x);
-  const auto emit = [&](double t) {
-    const Eigen::VectorXd state = integration.StateMap();
-    const Eigen::VectorXd u = integration.Input(t);
-    sink.Append(t, state, system.C * state + system.D * u);
-  };
-  emit(options.t_start);
+  // The regime after a root (crossed) or a periodic instant (no_crossing_); true if it changed.
+  bool DecideRegime(double t, Eigen::VectorXd& x, const std::vector<int>& crossed) {
+    if (!impl_.roots) return false;
+    regime_ = impl_.roots->update(t, x, crossed, regime_);
+    const Dynamics* next = &impl_.RegimeDynamics(regime_);
+    used_.insert(next);
+    return std::exchange(current_, next) != next;
+  }
 
-  const Eigen::Index last_output = NumOutputIntervals();
-  Eigen::Index j = 1;
-  for (;;) {
-    const double t_event = next_event_instant();
-    const bool at_final = t_event >= options.t_final - time_tolerance;
-    const double t_stop = at_final ? options.t_final : t_event;
-    integration.SetStopTime(t_stop);
-    for (; j <= last_output && OutputInstant(j) < t_stop - time_tolerance; ++j) {
-      integration.AdvanceTo(OutputInstant(j));
-      emit(OutputInstant(j));
-    }
-    integration.AdvanceTo(t_stop);
-    x = integration.StateMap();
-    if (apply_events(t_stop, x)) {
-      if (at_final) {
-        integration.StateMap() = x;
+  void Emit(double t) {
+    const Eigen::VectorXd state = integration_->StateMap();
+    const Eigen::VectorXd u = integration_->Input(t);
+    Eigen::VectorXd y = current_->system.C * state + current_->system.D * u;
+    if (current_->output_offset.size() > 0) y += current_->output_offset;
+    sink_.Append(t, state, y);
+  }
+
+  // Integrates to t_stop, emitting the outputs before it and handling the roots on the way;
+  // returns a root CVODE found at t_stop (within the instants' tolerance), left for HandleStop.
+  std::optional<double> IntegrateTo(double t_stop) {
+    integration_->SetStopTime(t_stop);
+    for (;;) {
+      const bool output_first =
+          j_ <= last_output_ && impl_.OutputInstant(j_) < t_stop - impl_.time_tolerance;
+      const double target = output_first ? impl_.OutputInstant(j_) : t_stop;
+      const std::optional<double> root = integration_->AdvanceTo(target);
+      if (root) {
+        ++root_events_;
+        chattering_.Record(*root, integration_->RootsFound(), impl_.roots->names);
+        if (*root >= t_stop - impl_.time_tolerance) return root;
+        HandleRoot(*root, t_stop);
+      } else if (output_first) {
+        Emit(target);
+        ++j_;
       } else {
-        integration.Restart(t_stop, x);
+        return std::nullopt;
       }
     }
-    if (j <= last_output && OutputInstant(j) <= t_stop + time_tolerance) {
-      emit(OutputInstant(j));
-      ++j;
-    }
-    if (at_final) break;
   }
-  return integration.Statistics();
+
+  void HandleRoot(double t_root, double t_stop) {
+    Eigen::VectorXd x = integration_->StateMap();
+    const bool switched = DecideRegime(t_root, x, integration_->RootsFound());
+    if (switched || x != integration_->StateMap()) {
+      integration_->Restart(t_root, x, *current_, /*keep_step_size=*/false);
+      integration_->SetStopTime(t_stop);
+    }
+    // An output instant that coincides with the root shows the values after it.
+    for (; j_ <= last_output_ && impl_.OutputInstant(j_) <= t_root + impl_.time_tolerance; ++j_)
+      Emit(impl_.OutputInstant(j_));
+  }
+
+  // At t_stop: the root found there (if any), then the periodic events, then the regime once
+  // more; one restart for all of them.
+  void HandleStop(double t_stop, bool at_final, bool root_at_stop) {
+    Eigen::VectorXd x = integration_->StateMap();
+    const bool root_restart =
+        root_at_stop && (DecideRegime(t_stop, x, integration_->RootsFound()) ||
+                         x != integration_->StateMap());
+    bool restart = root_restart;
+    if (ApplyEvents(t_stop, x)) {
+      DecideRegime(t_stop, x, no_crossing_);
+      restart = true;
+    }
+    if (restart && at_final) integration_->StateMap() = x;
+    if (restart && !at_final)
+      integration_->Restart(t_stop, x, *current_, /*keep_step_size=*/!root_restart);
+    if (j_ <= last_output_ && impl_.OutputInstant(j_) <= t_stop + impl_.time_tolerance) {
+      Emit(impl_.OutputInstant(j_));
+      ++j_;
+    }
+  }
+
+  Impl& impl_;
+  OutputSink& sink_;
+  std::vector<EventClock> clocks_;
+  const std::vector<int> no_crossing_;
+  long regime_ = 0;
+  const Dynamics* current_ = &impl_.base;
+  std::set<const Dynamics*> used_;
+  std::optional<Integration> integration_;
+  ChatteringGuard chattering_;
+  const Eigen::Index last_output_;
+  Eigen::Index j_ = 1;   // the next output instant
+  long periodic_instants_ = 0, root_events_ = 0;
+};
+
+SolverStatistics Simulator::Impl::Run(const Eigen::VectorXd& x0, const InputFunction& input,
+                                      OutputSink& sink) {
+  ThrowIfInvalid(x0.size() == base.system.num_states(),
+                 "x0 has " + Str(x0.size()) + " entries, the system " +
+                     Str(base.system.num_states()) + " states");
+  return Runner(*this, x0, input, sink).Run();
 }
 
 Simulator::Simulator(StateSpace system, SimulationOptions options)
@@ -696,12 +907,12 @@ Simulator::Simulator(StateSpace system, SimulationOptions options)
                  "rtol must be > 0 and atol >= 0; found rtol = " + Str(o.rtol) +
                      ", atol = " + Str(o.atol));
   ThrowIfInvalid(o.max_steps > 0, "max_steps must be > 0; found " + Str(o.max_steps));
-  impl_->problem.system = std::move(system);
-  impl_->problem.options = options;
+  impl_->base.system = std::move(system);
+  impl_->options = options;
   impl_->time_tolerance =
       64.0 * std::numeric_limits<double>::epsilon() *
       std::max({std::abs(o.t_start), std::abs(o.t_final), o.output_step});
-  impl_->ChooseLinearSolver();
+  ChooseLinearSolver(options.linear_solver, &impl_->base);
 }
 
 Simulator::~Simulator() = default;
@@ -717,8 +928,17 @@ void Simulator::AddPeriodicEvent(PeriodicEvent event) {
   impl_->events.push_back(std::move(event));
 }
 
-const std::string& Simulator::linear_solver_description() const { return impl_->problem.description; }
-LinearSolverKind Simulator::linear_solver() const { return impl_->problem.kind; }
+void Simulator::SetRootEvent(RootEvent event) {
+  ThrowIfInvalid(!impl_->roots, "a root event is already set (at most one; give it several "
+                                "functions instead)");
+  ThrowIfInvalid(!event.names.empty(), "root event has no functions (names is empty)");
+  ThrowIfInvalid(static_cast<bool>(event.functions), "root event has no functions callback");
+  ThrowIfInvalid(static_cast<bool>(event.update), "root event has no update function");
+  impl_->roots = std::move(event);
+}
+
+const std::string& Simulator::linear_solver_description() const { return impl_->base.description; }
+LinearSolverKind Simulator::linear_solver() const { return impl_->base.kind; }
 
 SolverStatistics Simulator::Run(const Eigen::VectorXd& x0, const InputFunction& input,
                                 OutputSink& sink) {

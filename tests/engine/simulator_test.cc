@@ -4,12 +4,15 @@
 
 #include <unsupported/Eigen/MatrixFunctions>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 #include <vector>
 
 #include "engine/discretize.h"
 #include "engine/errors.h"
+#include "tests/error_message.h"
 
 namespace adam {
 namespace {
@@ -325,6 +328,289 @@ TEST(Simulator, PeriodicEventsReproduceTheSampledDataRecursion) {
     const std::size_t sample = k - k % 2;
     EXPECT_NEAR(rec.y[k][0] - rec.x[k][0], -gain.dot(rec.x[sample]), 1e-12) << "k = " << k;
   }
+}
+
+// ---- Root-finding events ----------------------------------------------------------------------
+
+// CVODE locates a root to 100 eps (|t| + |h|) in time (its root tolerance); h <= the run's span.
+double RootTolerance(double t, double span) {
+  return 100.0 * std::numeric_limits<double>::epsilon() * (std::abs(t) + span);
+}
+
+// x = [q, v] of a unit oscillator, q(t) = cos(omega t).
+StateSpace UnitOscillator(double omega) {
+  StateSpace sys;
+  sys.A = Eigen::Matrix2d{{0.0, 1.0}, {-omega * omega, 0.0}};
+  sys.B = Eigen::MatrixXd::Zero(2, 0);
+  sys.C = Eigen::MatrixXd::Identity(2, 2);
+  sys.D = Eigen::MatrixXd::Zero(2, 0);
+  return sys;
+}
+
+// Root of q - 1/2 for q = cos(omega t): t = (2 pi k +- pi / 3) / omega, falling then rising.
+TEST(SimulatorRootEvent, FindsEachCrossingWithItsDirection) {
+  const double omega = 3.0;
+  SimulationOptions options;
+  options.t_final = 4.0;
+  options.output_step = 0.01;
+  options.rtol = 1e-10;
+  options.atol = 1e-12;
+  Simulator dut(UnitOscillator(omega), options);
+  std::vector<double> times;
+  std::vector<int> directions;
+  RootEvent roots;
+  roots.names = {"q - 1/2"};
+  roots.functions = [](double, const Eigen::VectorXd& x, Eigen::VectorXd& g) { g[0] = x[0] - 0.5; };
+  roots.update = [&](double t, Eigen::VectorXd&, const std::vector<int>& crossed, long regime) {
+    if (crossed[0] != 0) {
+      times.push_back(t);
+      directions.push_back(crossed[0]);
+    }
+    return regime;
+  };
+  dut.SetRootEvent(roots);
+  Recording rec;
+  const SolverStatistics stats = dut.Run(Eigen::Vector2d(1.0, 0.0), nullptr, rec);
+  std::vector<double> expected;
+  for (int k = 0; k < 2; ++k) {
+    expected.push_back((2 * kPi * k + kPi / 3) / omega);
+    expected.push_back((2 * kPi * (k + 1) - kPi / 3) / omega);
+  }
+  expected.resize(static_cast<std::size_t>(std::count_if(
+      expected.begin(), expected.end(), [&](double t) { return t < options.t_final; })));
+  ASSERT_EQ(times.size(), expected.size());
+  // The time error is the state error over |dq/dt| = omega sin(pi / 3). Undamped, the phase
+  // error only accumulates (measured 21 times the local bound after two cycles, above the
+  // damped cases' 4-7): allow 50.
+  const double state_error = 50.0 * (options.rtol * 1.0 + options.atol);
+  for (std::size_t i = 0; i < times.size(); ++i) {
+    EXPECT_NEAR(times[i], expected[i],
+                state_error / (omega * std::sin(kPi / 3)) + RootTolerance(times[i], 4.0));
+    EXPECT_EQ(directions[i], i % 2 == 0 ? -1 : 1);
+  }
+  EXPECT_EQ(stats.root_events, static_cast<long>(expected.size()));
+  EXPECT_EQ(stats.regimes, 1);
+  EXPECT_EQ(stats.periodic_instants, 0);
+  ASSERT_EQ(rec.t.size(), 401u);   // the outputs are untouched by the roots
+  for (std::size_t k = 0; k < rec.t.size(); ++k)
+    EXPECT_NEAR(rec.x[k][0], std::cos(omega * rec.t[k]), state_error);
+}
+
+// A ball dropped from h bounces with restitution e: the update at each impact (q = 0, falling)
+// sets v -> -e v. Impacts at t_1 = sqrt(2 h / g), then t_{i+1} = t_i + 2 e^i v_1 / g.
+TEST(SimulatorRootEvent, UpdateChangesTheStateAndCvodeRestartsThere) {
+  const double gravity = 9.81, height = 1.0, restitution = 0.8;
+  StateSpace sys;
+  sys.A = Eigen::Matrix2d{{0.0, 1.0}, {0.0, 0.0}};
+  sys.B = Eigen::Vector2d(0.0, -gravity);
+  sys.C = Eigen::RowVector2d(1.0, 0.0);
+  sys.D = Eigen::MatrixXd::Zero(1, 1);
+  SimulationOptions options;
+  options.t_final = 3.0;
+  options.output_step = 0.01;
+  options.rtol = 1e-10;
+  options.atol = 1e-12;
+  Simulator dut(sys, options);
+  std::vector<double> impacts;
+  RootEvent roots;
+  roots.names = {"height"};
+  roots.functions = [](double, const Eigen::VectorXd& x, Eigen::VectorXd& g) { g[0] = x[0]; };
+  roots.update = [&](double t, Eigen::VectorXd& x, const std::vector<int>& crossed, long) {
+    if (crossed[0] < 0) {
+      impacts.push_back(t);
+      x[0] = 0.0;
+      x[1] = -restitution * x[1];
+    }
+    return 0L;
+  };
+  dut.SetRootEvent(roots);
+  Recording rec;
+  dut.Run(Eigen::Vector2d(height, 0.0), [](double) { return Eigen::VectorXd::Ones(1); }, rec);
+  const double v1 = std::sqrt(2 * gravity * height);
+  std::vector<double> expected = {v1 / gravity};
+  for (double speed = restitution * v1; expected.back() + 2 * speed / gravity < options.t_final;
+       speed *= restitution)
+    expected.push_back(expected.back() + 2 * speed / gravity);
+  ASSERT_EQ(impacts.size(), expected.size());
+  // Each flight restarts at order 1, which is not exact for the parabola: each impact's time
+  // carries the state error bound (as in the continuous tests) over the impact speed, and the
+  // errors of the impacts before it.
+  const double state_error = kGlobalErrorFactor * (options.rtol * height + options.atol);
+  double bound = 0.0, speed = v1;
+  for (std::size_t i = 0; i < impacts.size(); ++i, speed *= restitution) {
+    bound += state_error / speed;
+    EXPECT_NEAR(impacts[i], expected[i], bound + RootTolerance(impacts[i], options.t_final))
+        << "impact " << i;
+  }
+}
+
+// dq/dt = -sign(q): at q = 0 each regime pushes q back across, so CVODE would stop at ever more
+// roots without progress; the Simulator throws instead of looping.
+TEST(SimulatorRootEvent, ChatteringAcrossADiscontinuityThrowsNumericalError) {
+  StateSpace sys;
+  sys.A = Eigen::MatrixXd::Zero(1, 1);
+  sys.B = Eigen::MatrixXd::Zero(1, 0);
+  sys.C = Eigen::MatrixXd::Identity(1, 1);
+  sys.D = Eigen::MatrixXd::Zero(1, 0);
+  SimulationOptions options;
+  options.t_final = 2.0;
+  Simulator dut(sys, options);
+  RootEvent roots;
+  roots.names = {"q"};
+  roots.functions = [](double, const Eigen::VectorXd& x, Eigen::VectorXd& g) { g[0] = x[0]; };
+  roots.update = [](double, Eigen::VectorXd& x, const std::vector<int>& crossed, long regime) {
+    if (crossed[0] != 0) return crossed[0] > 0 ? 0L : 1L;
+    return x[0] > 0 ? 0L : (x[0] < 0 ? 1L : regime);
+  };
+  roots.regime_system = [&](long regime) {
+    return AffineSystem{sys, Eigen::VectorXd::Constant(1, regime == 0 ? -1.0 : 1.0), {}};
+  };
+  dut.SetRootEvent(roots);
+  Recording rec;
+  const std::string msg = testing::MessageOf<NumericalError>(
+      [&] { dut.Run(Eigen::VectorXd::Ones(1), nullptr, rec); });
+  EXPECT_TRUE(testing::Contains(msg, "root events chatter at t = 1 s: 101 consecutive roots"))
+      << msg;
+  EXPECT_TRUE(testing::Contains(msg, "'q' ")) << msg;
+  EXPECT_TRUE(testing::Contains(msg, "slides along a switching surface")) << msg;
+}
+
+// A root at a sample instant: the root is handled first, then the periodic events, then the
+// update once more (no crossing) for what the events changed.
+TEST(SimulatorRootEvent, RootAtASampleInstantComesBeforeThePeriodicEvent) {
+  StateSpace sys;
+  sys.A = Eigen::MatrixXd::Zero(1, 1);
+  sys.B = Eigen::MatrixXd::Ones(1, 1);
+  sys.C = Eigen::MatrixXd::Identity(1, 1);
+  sys.D = Eigen::MatrixXd::Zero(1, 1);
+  SimulationOptions options;
+  options.t_final = 1.0;
+  options.output_step = 0.125;
+  Simulator dut(sys, options);
+  std::vector<std::string> calls;
+  dut.AddPeriodicEvent({0.25, 0.25, [&](double t, Eigen::VectorXd&) {
+                          calls.push_back("sample " + std::to_string(t));
+                        }});
+  RootEvent roots;
+  roots.names = {"t - 1/2"};
+  // A function of t alone, so that the root is exactly at the instant (no round-off in q).
+  roots.functions = [](double t, const Eigen::VectorXd&, Eigen::VectorXd& g) { g[0] = t - 0.5; };
+  roots.update = [&](double t, Eigen::VectorXd&, const std::vector<int>& crossed, long) {
+    calls.push_back((crossed[0] != 0 ? "root " : "update ") + std::to_string(t));
+    return 0L;
+  };
+  dut.SetRootEvent(roots);
+  Recording rec;
+  const SolverStatistics stats =
+      dut.Run(Eigen::VectorXd::Zero(1), [](double) { return Eigen::VectorXd::Ones(1); }, rec);
+  const std::vector<std::string> expected = {
+      "update 0.000000", "sample 0.250000", "update 0.250000", "root 0.500000",
+      "sample 0.500000", "update 0.500000", "sample 0.750000", "update 0.750000",
+      "sample 1.000000", "update 1.000000"};
+  EXPECT_EQ(calls, expected);
+  EXPECT_EQ(stats.root_events, 1);
+  EXPECT_EQ(stats.periodic_instants, 4);
+}
+
+TEST(SimulatorRootEvent, EachRegimeHasItsOwnDynamicsAndOutputs) {
+  // dq/dt = 1 in regime 0 until q = 1, then dq/dt = -2 q + 1 with y = 3 q + 5 (regime 1):
+  // q = 1/2 + (1/2) e^{-2 (t - 1)} after t = 1.
+  StateSpace ramp;
+  ramp.A = Eigen::MatrixXd::Zero(1, 1);
+  ramp.B = Eigen::MatrixXd::Zero(1, 0);
+  ramp.C = Eigen::MatrixXd::Identity(1, 1);
+  ramp.D = Eigen::MatrixXd::Zero(1, 0);
+  SimulationOptions options;
+  options.t_final = 2.0;
+  options.output_step = 0.25;
+  options.rtol = 1e-10;
+  options.atol = 1e-12;
+  Simulator dut(ramp, options);
+  RootEvent roots;
+  roots.names = {"t - 1"};
+  // q = t in regime 0; a function of t alone puts the root exactly on the output instant t = 1.
+  roots.functions = [](double t, const Eigen::VectorXd&, Eigen::VectorXd& g) { g[0] = t - 1.0; };
+  roots.update = [](double, Eigen::VectorXd&, const std::vector<int>& crossed, long regime) {
+    return crossed[0] > 0 ? 1L : regime;
+  };
+  roots.regime_system = [&](long regime) {
+    if (regime == 0) return AffineSystem{ramp, Eigen::VectorXd::Ones(1), {}};
+    StateSpace relax = ramp;
+    relax.A(0, 0) = -2.0;
+    relax.C(0, 0) = 3.0;
+    return AffineSystem{relax, Eigen::VectorXd::Ones(1), Eigen::VectorXd::Constant(1, 5.0)};
+  };
+  dut.SetRootEvent(roots);
+  Recording rec;
+  const SolverStatistics stats = dut.Run(Eigen::VectorXd::Zero(1), nullptr, rec);
+  ASSERT_EQ(rec.t.size(), 9u);
+  const double bound = kGlobalErrorFactor * (options.rtol * 1.0 + options.atol);
+  for (std::size_t k = 0; k < rec.t.size(); ++k) {
+    const double t = rec.t[k];
+    const double q = t <= 1.0 ? t : 0.5 + 0.5 * std::exp(-2.0 * (t - 1.0));
+    EXPECT_NEAR(rec.x[k][0], q, bound) << "t = " << t;
+    // The output at the root instant t = 1 shows the new regime's y = 3 q + 5.
+    EXPECT_NEAR(rec.y[k][0], t < 1.0 ? q : 3.0 * q + 5.0, 5 * bound) << "t = " << t;
+  }
+  EXPECT_EQ(stats.regimes, 2);
+  EXPECT_EQ(stats.root_events, 1);
+}
+
+TEST(SimulatorRootEvent, MisuseThrowsInvalidArgumentNamingTheProblem) {
+  using testing::Contains;
+  using testing::MessageOf;
+  const StateSpace sys = UnitOscillator(1.0);
+  RootEvent good;
+  good.names = {"q"};
+  good.functions = [](double, const Eigen::VectorXd& x, Eigen::VectorXd& g) { g[0] = x[0]; };
+  good.update = [](double, Eigen::VectorXd&, const std::vector<int>&, long) { return 0L; };
+  const auto set = [&](RootEvent event) {
+    return MessageOf<std::invalid_argument>([&] { Simulator(sys, {}).SetRootEvent(event); });
+  };
+  RootEvent no_names = good;
+  no_names.names.clear();
+  EXPECT_EQ(set(no_names), "Simulator: root event has no functions (names is empty)");
+  RootEvent no_functions = good;
+  no_functions.functions = nullptr;
+  EXPECT_EQ(set(no_functions), "Simulator: root event has no functions callback");
+  RootEvent no_update = good;
+  no_update.update = nullptr;
+  EXPECT_EQ(set(no_update), "Simulator: root event has no update function");
+  EXPECT_TRUE(Contains(MessageOf<std::invalid_argument>([&] {
+                         Simulator dut(sys, {});
+                         dut.SetRootEvent(good);
+                         dut.SetRootEvent(good);
+                       }),
+                       "Simulator: a root event is already set"));
+
+  Recording rec;
+  RootEvent wrong_count = good;
+  wrong_count.functions = [](double, const Eigen::VectorXd&, Eigen::VectorXd& g) { g.resize(3); };
+  const std::string count_msg = MessageOf<std::invalid_argument>([&] {
+    Simulator dut(sys, {});
+    dut.SetRootEvent(wrong_count);
+    dut.Run(Eigen::Vector2d(1, 0), nullptr, rec);
+  });
+  EXPECT_TRUE(Contains(count_msg, "Simulator: root functions returned 3 values at t = 0 s, "
+                                  "expected 1 (one per name)"))
+      << count_msg;
+
+  const auto run_with_regime = [&](AffineSystem regime) {
+    RootEvent event = good;
+    event.regime_system = [regime](long) { return regime; };
+    return MessageOf<std::invalid_argument>([&] {
+      Simulator dut(sys, {});
+      dut.SetRootEvent(event);
+      dut.Run(Eigen::Vector2d(1, 0), nullptr, rec);
+    });
+  };
+  EXPECT_EQ(run_with_regime({CoupledOscillators(), {}, {}}),
+            "Simulator: regime 0 system has 4 states, 1 inputs, 2 outputs; expected the "
+            "constructor's 2, 0, 2");
+  EXPECT_EQ(run_with_regime({sys, Eigen::VectorXd::Zero(3), {}}),
+            "Simulator: regime 0 system state_offset has 3 entries, expected 0 or 2");
+  EXPECT_EQ(run_with_regime({sys, {}, Eigen::VectorXd::Zero(1)}),
+            "Simulator: regime 0 system output_offset has 1 entries, expected 0 or 2");
 }
 
 }  // namespace
