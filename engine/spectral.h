@@ -1,7 +1,8 @@
 #pragma once
 // Power spectral density estimates of sampled records (issue 5, section 1), in adam's PSD
-// convention (engine/turbulence.h): one-sided in omega [rad/s], sum of psd * d_omega over the
-// bins = the record's mean square (per Hz: multiply by 2 pi).
+// convention (engine/turbulence.h): one-sided in omega [rad/s], so that the sum of psd * d_omega
+// over the bins is the record's mean square less its mean (on average over the window; exactly
+// for a sine on a bin). Per Hz: multiply by 2 pi.
 #include <vector>
 
 namespace adam {

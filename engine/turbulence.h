@@ -63,7 +63,9 @@ std::optional<TurbulenceModel> ParseTurbulenceModel(const std::string& name);
 // noise of one-sided PSD psd up to the Nyquist frequency pi / dt (spectral.h's convention); as
 // a continuous signal its PSD is psd sinc^2(omega dt / 2), within 1 % of psd for
 // omega < 0.35 / dt, and the variance pi psd / dt matches the intensity pi psd of ideal white
-// noise of that PSD over each hold. Choose dt well below the smallest time constant driven.
+// noise of that PSD over each hold. Choose dt well below the smallest time constant driven:
+// a filter propagated exactly over the holds and sampled at the hold instants then has its
+// continuous variance to O((dt / tau)^2) (2e-5 for the gust filters at dt = tau / 100).
 //
 // n_k is a pure function of (seed, k): SplitMix64 (Steele, Lea & Flood 2014) as a counter-based
 // generator gives two 64-bit words per k, and Box-Muller turns them into one normal deviate.
