@@ -47,6 +47,9 @@ struct SimulationSpec {
   double output_step = 1e-3;              // [time]
   double rtol = 1e-8, atol = 1e-10;
   std::string linear_solver = "auto";     // "auto", "dense", "klu", "modal"
+  // A sampled-data loop: "auto" (exact propagation between events when nothing drives it,
+  // else CVODE), "exact" or "cvode" (engine/hybrid_simulation.h).
+  std::string hybrid_method = "auto";
   std::vector<InitialCondition> initial_conditions;
   bool closed_loop = false;               // simulate the plant closed by the deck's fcs
 };

@@ -708,6 +708,10 @@ SimulationSpec ReadSimulation(const YamlMap& map, const Deck& deck) {
     simulation.linear_solver = solver->AsString();
     CheckOneOf(*solver, simulation.linear_solver, {"auto", "dense", "klu", "modal"});
   }
+  if (std::optional<YamlEntry> method = map.Optional("hybrid_method")) {
+    simulation.hybrid_method = method->AsString();
+    CheckOneOf(*method, simulation.hybrid_method, {"auto", "exact", "cvode"});
+  }
   if (std::optional<YamlEntry> conditions = map.Optional("initial_conditions")) {
     simulation.initial_conditions = ReadInitialConditions(*conditions, deck.plant.structure);
   }
@@ -1540,8 +1544,8 @@ void ReadAnalyses(const YamlMap& map, Deck* deck) {
   for (const YamlEntry& item : simulations->AsSequence()) {
     const YamlMap simulation =
         item.AsMap({"name", "fit", "velocity", "flutter_fraction", "density", "duration",
-                    "output_step", "rtol", "atol", "linear_solver", "initial_conditions",
-                    "closed_loop"});
+                    "output_step", "rtol", "atol", "linear_solver", "hybrid_method",
+                    "initial_conditions", "closed_loop"});
     deck->simulations.push_back(ReadSimulation(simulation, *deck));
     CheckNewName(simulation.Required("name"), deck->simulations.back().name, names,
                  simulations->key());

@@ -411,6 +411,7 @@ void WriteSimulation(std::ostream& out, const SimulationSpec& simulation, bool h
   out << "      rtol: " << Number(simulation.rtol) << "\n";
   out << "      atol: " << Number(simulation.atol) << "\n";
   out << "      linear_solver: " << simulation.linear_solver << "\n";
+  out << "      hybrid_method: " << simulation.hybrid_method << "\n";
   // Without fcs only a (refused) true needs writing: false is the default there.
   if (has_fcs || simulation.closed_loop) {
     out << "      closed_loop: " << (simulation.closed_loop ? "true" : "false") << "\n";

@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "engine/eigen_analysis.h"
+#include "engine/errors.h"
 #include "engine/frequency_response.h"
 #include "engine/hybrid_simulation.h"
 #include "models/aeroelastic_state_space.h"
@@ -17,13 +18,30 @@ namespace {
 
 // The loop transfer L = -G of the cut channels (the last `count` inputs and outputs of a
 // broken loop, engine/interconnection.h), as a function of frequency.
+// A sampled loop is real at z = 1 and z = -1 (omega = 0 and the Nyquist frequency pi / T),
+// where phase crossovers of digital loops often lie; e^(i pi) is not exactly -1 in floating
+// point, so the round-off imaginary part is dropped there.
 LoopFunction CutLoop(const StateSpace& open, int count, double sample_time_s = 0.0) {
   const auto evaluator = std::make_shared<FrequencyEvaluator>(open, sample_time_s);
   const int inputs = open.num_inputs(), outputs = open.num_outputs();
-  return [evaluator, inputs, outputs, count](double omega_rad_s) {
+  const double nyquist = sample_time_s > 0.0 ? M_PI / sample_time_s : -1.0;
+  return [evaluator, inputs, outputs, count, nyquist](double omega_rad_s) {
     const Eigen::MatrixXcd g = evaluator->At(omega_rad_s);
-    return Eigen::MatrixXcd(-g.block(outputs - count, inputs - count, count, count));
+    Eigen::MatrixXcd l = -g.block(outputs - count, inputs - count, count, count);
+    if (nyquist > 0.0 && (omega_rad_s == 0.0 || omega_rad_s == nyquist)) {
+      l = l.real().cast<std::complex<double>>();
+    }
+    return l;
   };
+}
+
+// Whether the loop can be evaluated at omega = 0 (a digital integrator puts a pole at z = 1).
+bool FiniteAtZeroFrequency(const LoopFunction& loop) {
+  try {
+    return loop(0.0).allFinite();
+  } catch (const NumericalError&) {
+    return false;
+  }
 }
 
 // The cut at digital segment output "<segment>.<output>" of a hybrid loop (BuildHybrid names
@@ -117,6 +135,14 @@ GainSweep SweepFlutterOverGain(const AeroelasticPlant& plant, const AeroFit& fit
   sweep.block = block;
   sweep.multipliers = multipliers;
   for (double multiplier : multipliers) {
+    if (builder.fcs().sampled_data()) {
+      const SampledRootLocus locus =
+          ComputeSampledRootLocus(plant, fit, builder, options, {{block, multiplier}});
+      sweep.unstable_at_first_speed.push_back(CountUnstableBranches(locus, 0));
+      sweep.crossings.push_back(
+          ToCrossings(locus, fit_name, FitKindName(fit), plant.reference.semichord));
+      continue;
+    }
     const PlantClosure closure = MakeClosure(builder, {{block, multiplier}});
     const VelocityRootLocus locus = ComputeVelocityRootLocus(plant, fit, options, fit_name, closure);
     sweep.unstable_at_first_speed.push_back(CountUnstableBranches(locus, 0));
@@ -138,12 +164,22 @@ GainRootLocus ComputeGainRootLocus(const AeroelasticPlant& plant, const AeroFit&
   CheckBlock(builder, block);
   const StateSpace open =
       BuildAeroelasticStateSpace(plant.structure, plant.reference, fit, condition);
+  if (builder.fcs().sampled_data()) {
+    const ParameterizedMatrix transition = [&](double multiplier) {
+      return DiscretizeSampledData(builder.BuildHybrid(open, condition, {{block, multiplier}}))
+          .system.A;
+    };
+    RootLocusOptions options;
+    options.boundary = StabilityBoundary::kDiscrete;
+    const double frame_s = DiscretizeSampledData(builder.BuildHybrid(open, condition)).frame_s;
+    return {block, condition, TrackRootLocus(transition, multipliers, options), frame_s};
+  }
   const ParameterizedMatrix matrix = [&](double multiplier) {
     ClosedLoopOptions options;
     options.gain_multipliers = {{block, multiplier}};
     return builder.Build(open, condition, options).A;
   };
-  return {block, condition, TrackRootLocus(matrix, multipliers)};
+  return {block, condition, TrackRootLocus(matrix, multipliers), 0.0};
 }
 
 SampledRootLocus ComputeSampledRootLocus(const AeroelasticPlant& plant, const AeroFit& fit,
@@ -151,38 +187,51 @@ SampledRootLocus ComputeSampledRootLocus(const AeroelasticPlant& plant, const Ae
                                          const FlutterOptions& options,
                                          const GainMultipliers& multipliers) {
   CheckFlutterOptions(options, "z-plane root locus");
-  auto loop = [&](double velocity) {
+  const auto hybrid = [&](double velocity) {
     const FlightCondition condition{options.density, velocity};
-    return DiscretizeSampledData(builder.BuildHybrid(
+    return builder.BuildHybrid(
         BuildAeroelasticStateSpace(plant.structure, plant.reference, fit, condition), condition,
-        multipliers));
+        multipliers);
   };
-  const ParameterizedMatrix transition = [&loop](double velocity) {
-    return loop(velocity).system.A;
+  const ParameterizedMatrix transition = [&hybrid](double velocity) {
+    return DiscretizeSampledData(hybrid(velocity)).system.A;
   };
   RootLocusOptions locus_options;
   locus_options.boundary = StabilityBoundary::kDiscrete;
   locus_options.crossing_tolerance = options.speed_tolerance;
   SampledRootLocus result;
-  result.period_s = loop(options.velocities.front()).frame_s;
+  const SampledDataSystem first = DiscretizeSampledData(hybrid(options.velocities.front()));
+  result.period_s = first.frame_s;
   result.density = options.density;
   result.velocities = options.velocities;
   result.locus = TrackRootLocus(transition, options.velocities, locus_options);
+  const auto unaliased = [&](std::complex<double> z, double velocity) {
+    // A deadbeat root z = 0 (a held value, a pure delay) as a finite, very fast decay.
+    constexpr double kSmallestModulus = 1e-300;
+    const std::complex<double> principal =
+        std::complex<double>(std::log(std::max(std::abs(z), kSmallestModulus)), std::arg(z)) /
+        result.period_s;
+    const int n = NearestAlias(principal, ComputeEigenvalues(hybrid(velocity).continuous.A),
+                               result.period_s);
+    return std::make_pair(principal, n);
+  };
+  RootLocus s_plane = result.locus;   // for naming: the first speed's roots as s
+  for (Eigen::Index b = 0; b < s_plane.eigenvalues.rows(); ++b) {
+    const auto [principal, n] = unaliased(s_plane.eigenvalues(b, 0), options.velocities.front());
+    s_plane.eigenvalues(b, 0) = principal + std::complex<double>(0.0, 2.0 * M_PI * n / result.period_s);
+  }
+  result.branch_names = NameBranches(s_plane, plant, first.system.state_names);
   for (const RootCrossing& c : result.locus.crossings) {
+    if (c.eigenvalue.imag() < 0.0) continue;   // a complex pair crosses together: keep one
     SampledCrossing crossing;
+    crossing.branch = c.branch;
+    crossing.mode = result.branch_names[c.branch];
     crossing.speed = c.parameter;
     crossing.z = c.eigenvalue;
-    crossing.s_principal = std::log(c.eigenvalue) / result.period_s;
     crossing.destabilizing = c.destabilizing;
-    const FlightCondition condition{options.density, c.parameter};
-    const Eigen::VectorXcd continuous = ComputeEigenvalues(
-        builder
-            .BuildHybrid(BuildAeroelasticStateSpace(plant.structure, plant.reference, fit,
-                                                    condition),
-                         condition, multipliers)
-            .continuous.A);
-    const int n = NearestAlias(crossing.s_principal, continuous, result.period_s);
-    crossing.s = crossing.s_principal + std::complex<double>(0.0, 2.0 * M_PI * n / result.period_s);
+    const auto [principal, n] = unaliased(c.eigenvalue, c.parameter);
+    crossing.s_principal = principal;
+    crossing.s = principal + std::complex<double>(0.0, 2.0 * M_PI * n / result.period_s);
     crossing.aliased = n != 0;
     if (crossing.s.imag() < 0.0) {  // report the member of the pair with Im(s) >= 0
       crossing.s = std::conj(crossing.s);
@@ -192,6 +241,27 @@ SampledRootLocus ComputeSampledRootLocus(const AeroelasticPlant& plant, const Ae
     result.crossings.push_back(crossing);
   }
   return result;
+}
+
+std::vector<Crossing> ToCrossings(const SampledRootLocus& locus, const std::string& fit,
+                                  const std::string& fit_kind, double semichord) {
+  std::vector<Crossing> crossings;
+  for (const SampledCrossing& c : locus.crossings) {
+    RootCrossing root;
+    const bool divergence = c.z.real() > 0.0 && std::abs(c.z.imag()) <= 1e-12 * std::abs(c.z);
+    root.type = divergence ? RootCrossing::Type::kReal : RootCrossing::Type::kOscillatory;
+    root.parameter = c.speed;
+    root.eigenvalue = c.s;
+    root.destabilizing = c.destabilizing;
+    crossings.push_back(ToCrossing(root, c.mode, fit, fit_kind, semichord));
+    crossings.back().method = "z-plane";
+  }
+  return crossings;
+}
+
+int CountUnstableBranches(const SampledRootLocus& locus, int velocity_index) {
+  return static_cast<int>(
+      (locus.locus.eigenvalues.col(velocity_index).cwiseAbs().array() > 1.0).count());
 }
 
 SampledDataSystem BuildSampledLoop(const AeroelasticPlant& plant, const AeroFit& fit,
@@ -243,8 +313,17 @@ MarginSurvey SurveyMargins(const AeroelasticPlant& plant, const AeroFit& fit,
     const double nyquist =
         M_PI / BuildSampledLoop(plant, fit, builder, {density, velocities.front()}).frame_s;
     std::vector<double>& grid = survey.frequencies_rad_s;
-    grid.erase(std::remove_if(grid.begin(), grid.end(), [nyquist](double w) { return w > nyquist; }),
-               grid.end());
+    const auto above = std::remove_if(grid.begin(), grid.end(),
+                                      [nyquist](double w) { return w > nyquist; });
+    // L(e^(i w T)) is real at the Nyquist frequency: a phase crossover often lies exactly there.
+    const bool clipped = above != grid.end();
+    grid.erase(above, grid.end());
+    if (clipped) grid.push_back(nyquist);
+    // And at z = 1: the DC gain margin of a loop that crosses -1 at omega = 0.
+    if (!grid.empty() && grid.front() > 0.0 &&
+        FiniteAtZeroFrequency(opened({density, velocities.front()}, cuts))) {
+      grid.insert(grid.begin(), 0.0);
+    }
     if (grid.size() < 2) {
       throw std::invalid_argument("margins: fewer than two frequencies of the grid lie below the "
                                   "sampled loop's Nyquist frequency " + std::to_string(nyquist) +

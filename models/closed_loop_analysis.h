@@ -50,26 +50,33 @@ GainSweep SweepFlutterOverGain(const AeroelasticPlant& plant, const AeroFit& fit
 
 // Eigenvalues of the closed loop over a multiplier of one block's gain at a fixed flight
 // condition, tracked as the velocity root locus is; crossings are the critical multipliers.
+// A loop with digital segments gives its z-roots over the frame (ComputeSampledRootLocus),
+// with |z| = 1 as the boundary. A sweep over gain of such a loop uses the z-plane locus for
+// each multiplier and no p-k.
 struct GainRootLocus {
   std::string block;
   FlightCondition condition;
-  RootLocus locus;   // parameters are the multipliers
+  RootLocus locus;        // parameters are the multipliers; eigenvalues s, or z if sampled
+  double frame_s = 0.0;   // > 0: the eigenvalues are z-roots over this frame
 };
 GainRootLocus ComputeGainRootLocus(const AeroelasticPlant& plant, const AeroFit& fit,
                                    const ClosedLoopBuilder& builder,
                                    const FlightCondition& condition, const std::string& block,
                                    const std::vector<double>& multipliers);
 
-// The z-plane root locus of a loop with digital segments (all at one sample time and
-// offset): the eigenvalues z of the sampled-data transition over one period
-// (engine/hybrid_simulation.h DiscretizeSampledDataLoop) over speed, tracked and refined as the
-// s-plane locus is, with |z| = 1 as the boundary, and each crossing mapped back to the s plane
-// by s = ln(z) / T (the paper's Eq. 15). ln z gives |Im s| <= pi / T only, so a mode above
-// the Nyquist frequency pi / T aliases; the crossing is unaliased by adding the multiple of
-// i 2 pi / T that brings s nearest to an eigenvalue of the continuous part (plant and analog
-// segments, digital loops open) at the crossing speed, and marked `aliased` when that multiple
-// is not zero.
+// The z-plane root locus of a loop with digital segments: the eigenvalues z of the
+// sampled-data transition over one frame T (engine/hybrid_simulation.h DiscretizeSampledData:
+// one sample period, or the least common multiple of several rates) over speed, tracked and
+// refined as the s-plane locus is, with |z| = 1 as the boundary, and each crossing mapped back
+// to the s plane by s = ln(z) / T (the paper's Eq. 15). ln z gives |Im s| <= pi / T only, so a
+// mode above the Nyquist frequency pi / T aliases; the crossing is unaliased by adding the
+// multiple of i 2 pi / T that brings s nearest to an eigenvalue of the continuous part (plant
+// and analog segments, digital loops open) at the crossing speed, and marked `aliased` when
+// that multiple is not zero. Branches are named as the s-plane locus names them, from the
+// unaliased s and the eigenvectors at the first speed.
 struct SampledCrossing {
+  int branch = 0;
+  std::string mode;                   // the branch's name
   double speed = 0.0;                 // [length/time]
   std::complex<double> z;             // on the unit circle
   std::complex<double> s_principal;   // ln(z) / T [1/time], |Im| <= pi / T
@@ -78,16 +85,26 @@ struct SampledCrossing {
   bool aliased = false;               // n != 0: the mode is above the Nyquist frequency
 };
 struct SampledRootLocus {
-  double period_s = 0.0;
+  double period_s = 0.0;              // the frame T
   double density = 0.0;
   std::vector<double> velocities;
   RootLocus locus;                    // eigenvalues z, branches x velocities
+  std::vector<std::string> branch_names;
   std::vector<SampledCrossing> crossings;
 };
 SampledRootLocus ComputeSampledRootLocus(const AeroelasticPlant& plant, const AeroFit& fit,
                                          const ClosedLoopBuilder& builder,
                                          const FlutterOptions& options,
                                          const GainMultipliers& multipliers = {});
+
+// The z-plane crossings as flutter and divergence crossings (method "z-plane", eigenvalue the
+// unaliased s): divergence where z crosses 1, flutter elsewhere (at z = -1 at the Nyquist
+// frequency), so that tables, JSON and simulations treat them as the s-plane ones.
+std::vector<Crossing> ToCrossings(const SampledRootLocus& locus, const std::string& fit,
+                                  const std::string& fit_kind, double semichord);
+
+// Branches of a z-plane locus outside the unit circle at one velocity.
+int CountUnstableBranches(const SampledRootLocus& locus, int velocity_index);
 
 // The loop with digital segments at one flight condition as one discrete system over its
 // frame (engine/hybrid_simulation.h DiscretizeSampledData): z-roots with no cuts; with cuts,
@@ -106,7 +123,8 @@ SampledDataSystem BuildSampledLoop(const AeroelasticPlant& plant, const AeroFit&
 // margin means something only for a stable nominal loop. A loop with digital segments is
 // opened at digital segment outputs and evaluated at z = e^(i omega T) (BuildSampledLoop), so
 // its margins include the sampling, the hold and the computation delay; frequencies above the
-// frame's Nyquist frequency pi / T are left out of its grid.
+// frame's Nyquist frequency pi / T are replaced by pi / T itself, and omega = 0 is added (unless
+// L has a pole at z = 1): L is real at both, where a digital loop's phase crossovers often lie.
 struct MarginPoint {
   double velocity = 0.0;
   double max_real_eigenvalue = 0.0;      // of the closed loop [1/time]; ln|z| / T if sampled

@@ -62,6 +62,8 @@ std::string NonStructuralKind(const Eigen::VectorXcd& eigenvector, int n_s,
   return last_dot == std::string::npos ? name : name.substr(0, last_dot);
 }
 
+}  // namespace
+
 std::vector<std::string> NameBranches(const RootLocus& locus, const AeroelasticPlant& plant,
                                       const std::vector<std::string>& state_names) {
   const int n_s = plant.structure.num_structural();
@@ -90,6 +92,8 @@ std::vector<std::string> NameBranches(const RootLocus& locus, const AeroelasticP
   }
   return names;
 }
+
+namespace {
 
 bool MirrorsEverywhere(const Eigen::MatrixXcd& eigenvalues, Eigen::Index b, Eigen::Index c) {
   for (Eigen::Index v = 0; v < eigenvalues.cols(); ++v) {
@@ -127,6 +131,8 @@ std::vector<bool> KeepOneMemberOfEachPair(const Eigen::MatrixXcd& eigenvalues,
   return keep;
 }
 
+}  // namespace
+
 Crossing ToCrossing(const RootCrossing& root, const std::string& mode, const std::string& fit,
                     const std::string& fit_kind, double semichord) {
   Crossing crossing;
@@ -144,7 +150,6 @@ Crossing ToCrossing(const RootCrossing& root, const std::string& mode, const std
   return crossing;
 }
 
-}  // namespace
 
 int CountUnstableBranches(const VelocityRootLocus& locus, int velocity_index) {
   return static_cast<int>((locus.eigenvalues.col(velocity_index).real().array() > 0.0).count());

@@ -10,7 +10,9 @@
 // kept, unless the two later split into distinct real roots; then the other is kept too, named
 // "<name> (conjugate)".
 #include <string>
+#include <vector>
 
+#include "engine/root_locus.h"
 #include "models/aeroelastic_plant.h"
 #include "models/flutter_analysis.h"
 #include "models/rational_fit.h"
@@ -31,6 +33,17 @@ VelocityRootLocus ComputeVelocityRootLocus(const AeroelasticPlant& plant, const 
 // Unstable roots (Re s > 0) at one velocity of the locus; a conjugate pair, kept as one branch,
 // counts once. Crossings alone cannot tell a root that is unstable over the whole sweep.
 int CountUnstableBranches(const VelocityRootLocus& locus, int velocity_index);
+
+// Names of a locus's branches (s-plane eigenvalues at its first parameter): structural
+// branches by the in-vacuo mode that dominates them, the others "<kind> <n>" by the state
+// block that dominates their eigenvector ("lag", or "<segment>.<block>" for control states).
+std::vector<std::string> NameBranches(const RootLocus& locus, const AeroelasticPlant& plant,
+                                      const std::vector<std::string>& state_names);
+
+// A crossing of the stability boundary (eigenvalue s) as a flutter (oscillatory) or divergence
+// (real) crossing of method "root-locus".
+Crossing ToCrossing(const RootCrossing& root, const std::string& mode, const std::string& fit,
+                    const std::string& fit_kind, double semichord);
 
 // Shared by the root locus and p-k: throws std::invalid_argument naming the offending entry.
 void CheckFlutterOptions(const FlutterOptions& options, const char* who);

@@ -964,6 +964,52 @@ void ResultFile::WriteClosedLoopCrossings(const std::vector<Crossing>& crossings
                        crossings, impl_->units);
 }
 
+void ResultFile::WriteSampledRootLocus(const std::string& fit, const SampledRootLocus& locus) {
+  QuietHdf5 quiet;
+  CheckGroupName(fit, "z-plane root-locus fit");
+  const std::vector<std::string> path = {"closed_loop", "z_plane", fit};
+  const Eigen::MatrixXcd& z = locus.locus.eigenvalues;
+  CheckNamesMatch(PathOf(path), "z", locus.branch_names.size(), z.rows(),
+                  locus.velocities.size(), z.cols());
+  const UnitSystem& units = impl_->units;
+  const Group group = OpenGroupPath(impl_->Root(), path);
+  const Location at = group.at();
+  WriteStringAttribute(at, "fit", fit);
+  WriteQuantityAttribute(at, "density", locus.density, units.density());
+  WriteQuantityAttribute(at, "frame_period", locus.period_s, units.time);
+  WriteVector(at, "velocity", locus.velocities, units.velocity());
+  WriteStrings(at, "branch_names", locus.branch_names);
+  WriteMatrix(at, "z_real", z.real(), kNondimensional);
+  WriteMatrix(at, "z_imag", z.imag(), kNondimensional);
+  WriteMatrix(at, "z_modulus", z.cwiseAbs(), kNondimensional);
+  WriteBranches(at, z.array().log().matrix() / locus.period_s, units);   // principal s
+
+  std::vector<double> speed, z_real, z_imag, s_real, s_imag;
+  std::vector<long long> aliased;
+  std::vector<std::string> direction, mode;
+  for (const SampledCrossing& c : locus.crossings) {
+    speed.push_back(c.speed);
+    z_real.push_back(c.z.real());
+    z_imag.push_back(c.z.imag());
+    s_real.push_back(c.s.real());
+    s_imag.push_back(c.s.imag());
+    aliased.push_back(c.aliased ? 1 : 0);
+    direction.push_back(DirectionName(c.destabilizing));
+    mode.push_back(c.mode);
+  }
+  const Group crossings(at, "crossings");
+  const Location c = crossings.at();
+  WriteIntegerAttribute(c, "count", static_cast<long long>(locus.crossings.size()));
+  WriteVector(c, "speed", speed, units.velocity());
+  WriteVector(c, "z_real", z_real, kNondimensional);
+  WriteVector(c, "z_imag", z_imag, kNondimensional);
+  WriteVector(c, "eigenvalue_real", s_real, EigenvalueUnit(units));
+  WriteVector(c, "eigenvalue_imag", s_imag, EigenvalueUnit(units));
+  WriteIntegers(c, "aliased", aliased);
+  WriteStrings(c, "direction", direction);
+  WriteStrings(c, "mode", mode);
+}
+
 void ResultFile::WriteGainSweep(const std::string& name, const GainSweep& sweep) {
   QuietHdf5 quiet;
   CheckGroupName(name, "gain sweep");
@@ -1010,7 +1056,14 @@ void ResultFile::WriteGainRootLocus(const std::string& name, const GainRootLocus
   WriteQuantityAttribute(at, "velocity", locus.condition.velocity, units.velocity());
   WriteQuantityAttribute(at, "density", locus.condition.density, units.density());
   WriteVector(at, "multipliers", r.parameters, kNondimensional);
-  WriteBranches(at, r.eigenvalues, units);
+  if (locus.frame_s > 0.0) {   // z-roots: also as the principal s = ln(z) / T
+    WriteQuantityAttribute(at, "frame_period", locus.frame_s, units.time);
+    WriteMatrix(at, "z_real", r.eigenvalues.real(), kNondimensional);
+    WriteMatrix(at, "z_imag", r.eigenvalues.imag(), kNondimensional);
+    WriteBranches(at, r.eigenvalues.array().log().matrix() / locus.frame_s, units);
+  } else {
+    WriteBranches(at, r.eigenvalues, units);
+  }
   WriteRootCrossings(Group(at, "crossings").at(), r.crossings, units);
 }
 

@@ -146,13 +146,20 @@ class ResultFile {
   void WriteClosedLoopPk(const PkResult& pk);
   void WriteClosedLoopCrossings(const std::vector<Crossing>& crossings);
 
+  // /closed_loop/z_plane/<fit>: a sampled-data loop's z-roots over speed (branches x
+  // velocities, as z and as the principal s = ln(z) / T), the frame period T, and its crossings
+  // of |z| = 1 with z, the unaliased s and whether the mode had aliased.
+  void WriteSampledRootLocus(const std::string& fit, const SampledRootLocus& locus);
+
   // /closed_loop/gain_sweeps/<name>: the multipliers, each multiplier's crossings as
   // crossings_<i> (columns as /crossings), and the lowest destabilizing flutter speed per
   // multiplier and method.
   void WriteGainSweep(const std::string& name, const GainSweep& sweep);
 
   // /closed_loop/gain_root_loci/<name>: eigenvalues over the multipliers at a fixed flight
-  // condition, and the critical multipliers.
+  // condition, and the critical multipliers (a sampled loop's: z_real, z_imag and the frame
+  // period as well; the eigenvalue datasets then hold the principal s = ln(z) / T, and the
+  // crossings' eigenvalue z).
   void WriteGainRootLocus(const std::string& name, const GainRootLocus& locus);
 
   // /closed_loop/margins: per loop and velocity the loop-at-a-time margins and the verdict

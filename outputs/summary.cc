@@ -269,10 +269,14 @@ std::string FormatCrossingTable(const std::vector<Crossing>& crossings, const Un
     mode_width = std::max(mode_width, c.mode.size() + 2);
   }
   const int fw = static_cast<int>(fit_width), mw = static_cast<int>(mode_width);
+  // The eigenvalue method's column: "root-locus", or "z-plane" for a sampled-data loop.
+  const auto eigen = std::find_if(crossings.begin(), crossings.end(),
+                                  [](const Crossing& c) { return c.method != kPk; });
+  const std::string eigen_method = eigen == crossings.end() ? kRootLocus : eigen->method;
   std::ostringstream out;
   out << std::left << std::setw(11) << "kind" << std::setw(fw) << "fit" << std::setw(mw)
       << "mode" << std::setw(14) << "direction" << std::right << std::setw(16)
-      << "root-locus V" << std::setw(12) << "f" << std::setw(16) << "p-k V" << std::setw(12)
+      << eigen_method + " V" << std::setw(12) << "f" << std::setw(16) << "p-k V" << std::setw(12)
       << "f" << std::setw(10) << "dV" << "\n"
       << std::setw(11 + fw + mw + 14 + 16) << v_unit << std::setw(12) << f_unit << std::setw(16) << v_unit
       << std::setw(12) << f_unit << std::setw(10) << "[%]" << "\n";
@@ -405,7 +409,7 @@ std::vector<SpeedBand> StableBands(const std::vector<Crossing>& crossings,
 }
 
 std::string FormatGainSweepTable(const GainSweep& sweep, const UnitSystem& units) {
-  std::vector<std::string> methods = {kRootLocus};
+  std::vector<std::string> methods;   // in order of appearance: root-locus (or z-plane), p-k
   std::size_t branch_width = 8;
   for (const std::vector<Crossing>& crossings : sweep.crossings) {
     for (const Crossing& c : crossings) {
@@ -415,6 +419,7 @@ std::string FormatGainSweepTable(const GainSweep& sweep, const UnitSystem& units
       }
     }
   }
+  if (methods.empty()) methods.push_back(kRootLocus);
   const int bw = static_cast<int>(branch_width);
   std::ostringstream out;
   out << "flutter over the gain of " << sweep.block

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include "engine/discretize.h"
+#include "engine/frequency_response.h"
 #include "engine/hybrid_simulation.h"
 #include "engine/response_identification.h"
 #include "models/aeroelastic_state_space.h"
@@ -212,6 +213,79 @@ TEST(DigitalSegment, HybridSimulationGrowsAtTheRateOfTheCriticalZRoot) {
               << " 1/s, time history " << nearest->sigma_per_s << " 1/s\n";
     EXPECT_EQ(nearest->sigma_per_s > 0.0, fraction > 1.0);
     EXPECT_NEAR(nearest->sigma_per_s, predicted_sigma, 0.02 * std::abs(predicted_sigma));
+  }
+}
+
+// A fractional computation delay (2 ms of the 10 ms sample) lies between no delay and a whole
+// sample; the hybrid time history at 1.02 V_f grows at ln|z| / T of its critical root.
+TEST(DigitalSegment, FractionalComputationDelayFlutterLiesBetweenNoDelayAndOneSample) {
+  const AeroelasticPlant plant = FlapSectionWithHingeDrive();
+  const AeroFit fit = Roger(plant);
+  const auto flutter_with_delay = [&](double delay_s) {
+    FlightControlSystem fcs = PlungeLaw(0.01, false);
+    fcs.segments[1].computation_delay_s = delay_s;
+    const ClosedLoopBuilder builder(plant.structure, fcs);
+    const SampledCrossing* c = FirstDestabilizing(ComputeSampledRootLocus(plant, fit, builder, Sweep()));
+    return c ? c->speed : std::nan("");
+  };
+  const double none = flutter_with_delay(0.0), fraction = flutter_with_delay(0.002),
+               whole = flutter_with_delay(0.01);
+  std::cout << "flutter: no delay " << none << ", 2 ms " << fraction << ", 10 ms " << whole << "\n";
+  EXPECT_LT(fraction, none);
+  EXPECT_GT(fraction, whole);
+}
+
+// At 300 m/s the digital loop's gain margin (its frequency response at z = 1, where the loop
+// crosses -1) and the critical multiplier of the z-plane gain root locus are one number
+// computed two ways.
+TEST(DigitalSegment, SampledGainMarginIsTheCriticalGainOfTheZPlaneGainLocus) {
+  const AeroelasticPlant plant = FlapSectionWithHingeDrive();
+  const AeroFit fit = Roger(plant);
+  FlightControlSystem fcs = PlungeLaw(0.01, false);
+  fcs.segments[1].computation_delay_s = 0.002;
+  const ClosedLoopBuilder builder(plant.structure, fcs);
+  const double velocity = 300.0;
+  const MarginSurvey survey =
+      SurveyMargins(plant, fit, builder, test_cases::kBenchmarkDensity, {velocity},
+                    {"control.cmd"}, LogSpacedFrequencies(1.0, 400.0, 200), {});
+  ASSERT_EQ(survey.points.size(), 1u);
+  EXPECT_EQ(survey.frequencies_rad_s.front(), 0.0);               // z = 1 added
+  EXPECT_NEAR(survey.frequencies_rad_s.back(), M_PI / 0.01, 1e-9); // cut at the Nyquist frequency
+  const LoopMargins& loop = survey.points[0].loops[0];
+  std::vector<double> multipliers;
+  for (int i = 0; i <= 40; ++i) multipliers.push_back(0.1 * i);
+  const GainRootLocus locus =
+      ComputeGainRootLocus(plant, fit, builder, {test_cases::kBenchmarkDensity, velocity},
+                           "control.k", multipliers);
+  ASSERT_FALSE(locus.locus.crossings.empty());
+  const double critical = locus.locus.crossings.front().parameter;
+  std::cout << "GM " << loop.upper_gain_margin_db << " dB at " << loop.upper_frequency_rad_s
+            << " rad/s; critical multiplier " << critical << "\n";
+  EXPECT_NEAR(loop.upper_gain_margin_db, 20.0 * std::log10(critical), 1e-6);
+}
+
+TEST(DigitalSegment, SampledLoopOpensOnlyAtDigitalOutputs) {
+  const AeroelasticPlant plant = FlapSectionWithHingeDrive();
+  const ClosedLoopBuilder builder(plant.structure, PlungeLaw(0.01, false));
+  try {
+    BuildSampledLoop(plant, Roger(plant), builder, {test_cases::kBenchmarkDensity, 200.0},
+                     {"actuator.cmd"});
+    ADD_FAILURE() << "expected std::invalid_argument";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(),
+                 "cannot open the sampled-data loop at 'actuator.cmd': it has a transfer function "
+                 "only where a digital segment's output enters the loop; open it at one of: "
+                 "control.cmd");
+  }
+  FlightControlSystem late = PlungeLaw(0.01, false);
+  late.segments[1].computation_delay_s = 0.02;
+  try {
+    ClosedLoopBuilder(plant.structure, late);
+    ADD_FAILURE() << "expected std::invalid_argument";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(),
+                 "segment 'control': computation delay must lie in [0, sample time 0.01] of a "
+                 "digital segment; found 0.02");
   }
 }
 

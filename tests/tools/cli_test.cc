@@ -3,6 +3,7 @@
 // result file behind.
 #include <sys/wait.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -126,6 +127,38 @@ TEST_F(CliTest, ShippedFlutterSuppressionModelRunsTheClosedLoopAnalyses) {
   for (const char* key : {"\"closed_loop\"", "\"crossings\"", "\"margins\"", "\"disk\""}) {
     EXPECT_NE(text.str().find(key), std::string::npos) << key << " missing from\n" << text.str();
   }
+}
+
+// Every number in the line after `anchor`'s first occurrence that follows `label`.
+double NumberAfter(const std::string& text, const std::string& anchor, const std::string& label) {
+  const std::size_t at = text.find(anchor);
+  if (at == std::string::npos) return std::nan("");
+  const std::size_t found = text.find(label, at);
+  if (found == std::string::npos) return std::nan("");
+  return std::stod(text.substr(found + label.size()));
+}
+
+// The shipped digital model end to end, with two checks that are independent computations:
+// - the hybrid CVODE time histories 2 % below and above the z-plane flutter speed grow at the
+//   rate ln|z| / T of the critical z-root, within the 2 % (measured: 2e-6 %);
+// - the gain margin at 300 m/s, from the sampled loop's frequency response at z = 1, is the
+//   critical multiplier of the z-plane gain root locus at the same speed, 20 log10(m) dB.
+TEST_F(CliTest, ShippedDigitalModelConfirmsItsZPlaneFlutterByHybridTimeHistory) {
+  const std::string deck =
+      std::string(ADAM_SOURCE_DIR) + "/models/flap_3dof_digital/flap_3dof_digital.yaml";
+  const CommandResult run = RunAdam("run '" + deck + "' -o result.h5 --json table.json", dir_);
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const std::string& out = run.output;
+  EXPECT_NE(out.find("z-plane root locus over the frame T = 0.01 s"), std::string::npos) << out;
+  for (const char* simulation : {"simulation below_flutter", "simulation above_flutter"}) {
+    const double percent = NumberAfter(out, simulation, "(growth rate ");
+    EXPECT_LT(std::abs(percent), 2.0) << simulation << "\n" << out;
+  }
+  EXPECT_NE(out.find("decays"), std::string::npos);
+  EXPECT_NE(out.find("grows"), std::string::npos);
+  const double multiplier = NumberAfter(out, "gain root locus gain_at_300", "multiplier ");
+  const double gain_margin_db = NumberAfter(out, "    300.0000  control.cmd  stable", "stable");
+  EXPECT_NEAR(gain_margin_db, 20.0 * std::log10(multiplier), 0.006) << out;  // 2 printed decimals
 }
 
 TEST_F(CliTest, UsageErrorsExitWithTwo) {

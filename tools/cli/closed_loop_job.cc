@@ -4,6 +4,7 @@
 #include <iomanip>
 
 #include "engine/frequency_response.h"
+#include "engine/hybrid_simulation.h"
 #include "models/aeroelastic_state_space.h"
 #include "models/closed_loop_analysis.h"
 #include "models/velocity_root_locus.h"
@@ -52,6 +53,49 @@ std::vector<Crossing> RunClosedLoopFlutter(const Deck& deck, const std::vector<J
   return run.crossings;
 }
 
+// A loop with digital segments: the z-plane root locus of each fit over the frame.
+std::vector<Crossing> RunSampledFlutter(const Deck& deck, const std::vector<JobFit>& fits,
+                                        const ClosedLoopBuilder& builder, bool report,
+                                        ResultFile& file, std::ostream& out) {
+  std::vector<Crossing> crossings;
+  const UnitSystem& units = deck.plant.units;
+  const FlutterOptions options = ToOptions(*deck.flutter);
+  double frame_s = 0.0;
+  for (const JobFit& fit : fits) {
+    const SampledRootLocus locus =
+        ComputeSampledRootLocus(deck.plant, fit.named.fit, builder, options);
+    frame_s = locus.period_s;
+    file.WriteSampledRootLocus(fit.named.name, locus);
+    const std::vector<Crossing> found = ToCrossings(locus, fit.named.name, FitKindName(fit.named.fit),
+                                                    deck.plant.reference.semichord);
+    crossings.insert(crossings.end(), found.begin(), found.end());
+    if (!report) continue;
+    if (const int unstable = CountUnstableBranches(locus, 0)) {
+      out << "note: with the digital FCS closed, fit " << fit.named.name << " has " << unstable
+          << " z-root(s) outside the unit circle already at V = " << locus.velocities.front()
+          << " " << units.velocity() << "\n";
+    }
+    for (const SampledCrossing& c : locus.crossings) {
+      if (!c.aliased) continue;
+      out << "warning: the " << c.mode << " crossing at V = " << c.speed << " " << units.velocity()
+          << " (fit " << fit.named.name << ") is at " << c.s.imag() << " " << units.rate()
+          << ", above the Nyquist frequency " << M_PI / locus.period_s << " " << units.rate()
+          << ": the sampled loop sees it aliased to " << c.s_principal.imag() << "\n";
+    }
+  }
+  file.WriteClosedLoopCrossings(crossings);
+  if (report) {
+    out << "closed loop (sampled data: z-plane root locus over the frame T = " << frame_s << " "
+        << units.time << ", s = ln(z) / T):\n"
+        << FormatCrossingTable(crossings, units) << "\n";
+    if (deck.flutter->pk) {
+      out << "note: p-k is not run on a sampled-data loop; the z-plane root locus is its "
+             "flutter analysis\n";
+    }
+  }
+  return crossings;
+}
+
 void RunGainSweeps(const Deck& deck, const std::vector<JobFit>& fits,
                    const ClosedLoopBuilder& builder, bool report, ResultFile& file,
                    std::ostream& out) {
@@ -81,7 +125,8 @@ void RunGainRootLoci(const Deck& deck, const std::vector<JobFit>& fits,
     if (locus.locus.crossings.empty()) out << " no crossing of the stability boundary";
     for (const RootCrossing& c : locus.locus.crossings) {
       out << std::setprecision(6) << " multiplier " << c.parameter << " ("
-          << (c.destabilizing ? "destabilizing" : "stabilizing") << ", s = " << c.eigenvalue.real()
+          << (c.destabilizing ? "destabilizing" : "stabilizing") << ", "
+          << (locus.frame_s > 0.0 ? "z" : "s") << " = " << c.eigenvalue.real()
           << (c.eigenvalue.imag() < 0 ? " - " : " + ") << std::abs(c.eigenvalue.imag()) << "i)";
     }
     out << "\n";
@@ -107,6 +152,7 @@ void RunFrequencyResponses(const Deck& deck, const std::vector<JobFit>& fits,
     const double density = deck.flutter ? deck.flutter->density : 0.0;
     const FlightCondition condition{density, spec.velocity};
     StateSpace system;
+    double sample_time_s = 0.0;
     FrequencyResponseInfo info;
     info.velocity = spec.velocity;
     info.density = density;
@@ -116,7 +162,25 @@ void RunFrequencyResponses(const Deck& deck, const std::vector<JobFit>& fits,
       const auto it = std::find_if(segments.begin(), segments.end(),
                                    [&spec](const Segment& s) { return s.name == spec.segment; });
       system = builder.RealizeSegment(static_cast<int>(it - segments.begin()), condition);
+      sample_time_s = it->sample_time_s;
       info.what = "segment " + spec.segment;
+    } else if (builder.fcs().sampled_data()) {
+      if (spec.open_at.empty()) {
+        throw std::invalid_argument(
+            "frequency response '" + spec.name +
+            "': a loop with digital segments has a transfer function only between samples; "
+            "open it at digital segment outputs (open_at)");
+      }
+      const JobFit& fit = FitOrFirst(fits, spec.fit);
+      const SampledDataSystem loop =
+          BuildSampledLoop(deck.plant, fit.named.fit, builder, condition, spec.open_at);
+      system = loop.system;
+      sample_time_s = loop.frame_s;
+      info.fit = fit.named.name;
+      info.what = "sampled loop";
+      for (std::size_t i = 0; i < spec.open_at.size(); ++i) {
+        info.what += (i == 0 ? " opened at " : ", ") + spec.open_at[i];
+      }
     } else {
       const JobFit& fit = FitOrFirst(fits, spec.fit);
       ClosedLoopOptions options;
@@ -128,8 +192,9 @@ void RunFrequencyResponses(const Deck& deck, const std::vector<JobFit>& fits,
         info.what += (i == 0 ? " opened at " : ", ") + spec.open_at[i];
       }
     }
-    const FrequencyResponse response = ComputeFrequencyResponse(
-        SelectChannels(system, spec.inputs, spec.outputs), Frequencies(spec.frequencies));
+    const FrequencyResponse response =
+        ComputeFrequencyResponse(SelectChannels(system, spec.inputs, spec.outputs),
+                                 Frequencies(spec.frequencies), sample_time_s);
     file.WriteFrequencyResponse(spec.name, response, info);
   }
 }
@@ -143,7 +208,9 @@ ClosedLoopOutcome RunClosedLoop(const Deck& deck, const std::vector<JobFit>& fit
   ClosedLoopOutcome outcome;
   if (fits.empty()) return outcome;
   if (spec.flutter && deck.flutter) {
-    outcome.crossings = RunClosedLoopFlutter(deck, fits, builder, report, file, out);
+    outcome.crossings = builder.fcs().sampled_data()
+                            ? RunSampledFlutter(deck, fits, builder, report, file, out)
+                            : RunClosedLoopFlutter(deck, fits, builder, report, file, out);
   }
   if (!deck.closed_loop) return outcome;
   if (deck.flutter) RunGainSweeps(deck, fits, builder, report, file, out);

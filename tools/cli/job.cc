@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "engine/errors.h"
+#include "engine/hybrid_simulation.h"
 #include "engine/response_identification.h"
 #include "engine/simulator.h"
 #include "models/aeroelastic_state_space.h"
@@ -119,13 +120,46 @@ std::complex<double> PredictedEigenvalue(const StateSpace& system, const Crossin
   return best;
 }
 
-void ReportResponse(const SimulationSpec& spec, double velocity, const StateSpace& system,
+// The same for a sampled-data loop, from the z-roots of its frame T: s = ln(z) / T with the
+// alias i 2 pi n / T nearest the flutter crossing's s (when there is one).
+std::complex<double> PredictedEigenvalue(const SampledDataSystem& loop, const Crossing* flutter) {
+  Eigen::EigenSolver<Eigen::MatrixXd> eig(loop.system.A, false);
+  const double T = loop.frame_s;
+  std::complex<double> best(std::numeric_limits<double>::quiet_NaN(), 0.0);
+  double best_score = std::numeric_limits<double>::infinity();
+  for (const auto& z : eig.eigenvalues()) {
+    if (z.imag() < 0 || std::abs(z) == 0.0) continue;
+    std::complex<double> s = std::log(z) / T;
+    if (flutter) {
+      const double n = std::round((flutter->eigenvalue.imag() - s.imag()) * T / (2.0 * M_PI));
+      s += std::complex<double>(0.0, 2.0 * M_PI * n / T);
+    }
+    const double score = flutter ? std::abs(s - flutter->eigenvalue) : -s.real();
+    if (s.imag() > 0 && score < best_score) best_score = score, best = s;
+  }
+  return best;
+}
+
+std::string DescribeSolver(const SolverStatistics& stats) {
+  return std::to_string(stats.steps) + " CVODE steps, " + std::to_string(stats.linear_setups) +
+         " linear setups (" + stats.linear_solver + ")";
+}
+
+std::string DescribeSolver(const HybridStatistics& stats) {
+  const std::string instants =
+      std::to_string(stats.sample_instants) + " digital instants (samples and delayed outputs)";
+  if (stats.method == "exact") {
+    return instants + ", exact propagation between them (" +
+           std::to_string(stats.exponentials) + " matrix exponentials)";
+  }
+  return instants + ", " + DescribeSolver(stats.cvode);
+}
+
+void ReportResponse(const SimulationSpec& spec, double velocity, std::complex<double> predicted,
                     const Crossing* flutter, const IdentificationTee& tee,
-                    const SolverStatistics& stats, const UnitSystem& units, std::ostream& out) {
+                    const std::string& solver, const UnitSystem& units, std::ostream& out) {
   out << "simulation " << spec.name << ": V = " << velocity << " " << units.velocity() << ", "
-      << stats.steps << " CVODE steps, " << stats.linear_setups << " linear setups ("
-      << stats.linear_solver << ")\n";
-  const std::complex<double> predicted = PredictedEigenvalue(system, flutter);
+      << solver << "\n";
   if (!std::isfinite(predicted.real())) return;
   ModeIdentification found = IdentifyModes(tee.Samples(), spec.output_step);
   const IdentifiedMode* nearest = nullptr;
@@ -151,6 +185,63 @@ struct AnalysedLoops {
   const ClosedLoopBuilder* builder = nullptr;
 };
 
+HybridMethod ToHybridMethod(const std::string& name) {
+  if (name == "exact") return HybridMethod::kExact;
+  if (name == "cvode") return HybridMethod::kCvode;
+  return HybridMethod::kAuto;
+}
+
+SimulationOptions ToSimulationOptions(const SimulationSpec& spec) {
+  SimulationOptions options;
+  options.t_final = spec.duration;
+  options.output_step = spec.output_step;
+  options.rtol = spec.rtol;
+  options.atol = spec.atol;
+  options.linear_solver = ToSolverKind(spec.linear_solver);
+  return options;
+}
+
+TimeHistorySpec HistoryOf(const SimulationSpec& spec, const std::string& fit, double velocity,
+                          double density, const StateSpace& system,
+                          const std::vector<std::string>& output_names,
+                          const AeroelasticPlant& plant) {
+  TimeHistorySpec history;
+  history.name = spec.name;
+  history.fit = fit;
+  history.velocity = velocity;
+  history.density = density;
+  history.state_names = system.state_names;
+  history.state_units = UnitsOf(system.state_names, plant);
+  history.output_names = output_names;
+  history.output_units = UnitsOf(output_names, plant);
+  return history;
+}
+
+// A closed loop with digital segments, simulated as the sampled-data system it is: the
+// outputs are the continuous part's, then the held digital outputs.
+void RunSampledSimulation(const Deck& deck, const SimulationSpec& spec, const JobFit& fit,
+                          const FlightCondition& condition, const Crossing* flutter,
+                          const ClosedLoopBuilder& builder, ResultFile& file, std::ostream& out) {
+  const HybridSystem hybrid = builder.BuildHybrid(
+      BuildAeroelasticStateSpace(deck.plant.structure, deck.plant.reference, fit.named.fit,
+                                 condition),
+      condition);
+  std::vector<std::string> outputs = hybrid.continuous.output_names;
+  outputs.insert(outputs.end(), hybrid.continuous.input_names.begin(),
+                 hybrid.continuous.input_names.begin() + hybrid.num_held);
+  TimeHistoryWriter writer = file.StartTimeHistory(HistoryOf(
+      spec, fit.named.name, condition.velocity, condition.density, hybrid.continuous, outputs,
+      deck.plant));
+  IdentificationTee tee(writer, deck.plant.structure.num_structural());
+  HybridStatistics stats =
+      SimulateHybrid(hybrid, InitialState(hybrid.continuous, spec, "plant."), nullptr,
+                     ToSimulationOptions(spec), tee, ToHybridMethod(spec.hybrid_method));
+  stats.cvode.linear_solver = stats.method;
+  writer.Finish(stats.cvode);
+  ReportResponse(spec, condition.velocity, PredictedEigenvalue(DiscretizeSampledData(hybrid), flutter),
+                 flutter, tee, DescribeSolver(stats), deck.plant.units, out);
+}
+
 void RunSimulations(const Deck& deck, const std::vector<JobFit>& fits, const AnalysedLoops& loops,
                     ResultFile& file, std::ostream& out) {
   for (const SimulationSpec& spec : deck.simulations) {
@@ -171,35 +262,24 @@ void RunSimulations(const Deck& deck, const std::vector<JobFit>& fits, const Ana
     }
     const double density = spec.density > 0 ? spec.density : deck.flutter->density;
     const FlightCondition condition{density, velocity};
+    if (spec.closed_loop && loops.builder->fcs().sampled_data()) {
+      RunSampledSimulation(deck, spec, *fit, condition, flutter, *loops.builder, file, out);
+      continue;
+    }
     const StateSpace system =
         spec.closed_loop
             ? BuildClosedLoop(deck.plant, fit->named.fit, *loops.builder, condition)
             : BuildAeroelasticStateSpace(deck.plant.structure, deck.plant.reference,
                                          fit->named.fit, condition);
-
-    SimulationOptions options;
-    options.t_final = spec.duration;
-    options.output_step = spec.output_step;
-    options.rtol = spec.rtol;
-    options.atol = spec.atol;
-    options.linear_solver = ToSolverKind(spec.linear_solver);
-
-    TimeHistorySpec history;
-    history.name = spec.name;
-    history.fit = fit->named.name;
-    history.velocity = velocity;
-    history.density = density;
-    history.state_names = system.state_names;
-    history.state_units = UnitsOf(system.state_names, deck.plant);
-    history.output_names = system.output_names;
-    history.output_units = UnitsOf(system.output_names, deck.plant);
-    TimeHistoryWriter writer = file.StartTimeHistory(history);
+    TimeHistoryWriter writer = file.StartTimeHistory(HistoryOf(
+        spec, fit->named.name, velocity, density, system, system.output_names, deck.plant));
     IdentificationTee tee(writer, deck.plant.structure.num_structural());
     const SolverStatistics stats =
         SimulateLti(system, InitialState(system, spec, spec.closed_loop ? "plant." : ""), nullptr,
-                    options, tee);
+                    ToSimulationOptions(spec), tee);
     writer.Finish(stats);
-    ReportResponse(spec, velocity, system, flutter, tee, stats, deck.plant.units, out);
+    ReportResponse(spec, velocity, PredictedEigenvalue(system, flutter), flutter, tee,
+                   DescribeSolver(stats), deck.plant.units, out);
   }
 }
 

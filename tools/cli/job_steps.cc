@@ -62,7 +62,8 @@ const Crossing* LowestFlutter(const std::vector<Crossing>& crossings, const std:
   const Crossing* lowest = nullptr;
   for (const Crossing& c : crossings) {
     const bool of_fit = c.fit == fit || c.fit.rfind(fit + "_range", 0) == 0;
-    if (c.method != "root-locus" || !of_fit || c.kind != Crossing::Kind::kFlutter ||
+    const bool eigenvalues = c.method == "root-locus" || c.method == "z-plane";
+    if (!eigenvalues || !of_fit || c.kind != Crossing::Kind::kFlutter ||
         !c.destabilizing) {
       continue;
     }

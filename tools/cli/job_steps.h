@@ -28,8 +28,8 @@ FlutterOptions ToOptions(const FlutterSpec& spec);
 // The fit named `name`, or the first k sub-range of the Pade fit of that name.
 const JobFit& FindFit(const std::vector<JobFit>& fits, const std::string& name);
 
-// The lowest destabilizing root-locus flutter crossing of the fit named `fit` (or of its k
-// sub-ranges); null when there is none.
+// The lowest destabilizing root-locus (or z-plane) flutter crossing of the fit named `fit` (or
+// of its k sub-ranges); null when there is none.
 const Crossing* LowestFlutter(const std::vector<Crossing>& crossings, const std::string& fit);
 
 // The velocity root locus of every fit and, when the deck asks, p-k on the first fit's table,
