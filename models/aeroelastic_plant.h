@@ -2,11 +2,13 @@
 // The aeroelastic plant of the ADAM paper's Eq. 1-2, in the deck's own consistent units:
 //
 //   M_ss q'' + C_ss q' + K_ss q + M_sc d'' + C_sc d' + K_sc d
-//       = q_dyn * A_ref * [ Q_ss(ik) q + Q_sc(ik) d ],      q_dyn = rho V^2 / 2,
+//       = q_dyn * A_ref * [ Q_ss(ik) q + Q_sc(ik) d + Q_sg(ik) w ],      q_dyn = rho V^2 / 2,
 //
 // q the structural generalized coordinates (rigid-body and elastic modes, or physical section
-// coordinates), d the prescribed control-surface coordinates, k = b omega / V the reduced
-// frequency on the reference semichord b, p = ik = s b / V the nondimensional Laplace variable.
+// coordinates), d the prescribed control-surface coordinates, w the gust inputs (gust angles
+// w_g / V [rad], so that Q_sg is nondimensional like Q_sc and the state space keeps the deck's
+// units; no structural coupling), k = b omega / V the reduced frequency on the reference
+// semichord b, p = ik = s b / V the nondimensional Laplace variable.
 // A control surface with its own hinge spring is simply one more structural coordinate.
 #include <complex>
 #include <string>
@@ -41,9 +43,11 @@ struct ModalStructure {
   Eigen::VectorXd structural_damping;
   std::vector<std::string> control_surfaces;      // names of d (n_c)
   Eigen::MatrixXd mass_sc, damping_sc, stiffness_sc;  // M_sc, C_sc, K_sc (n_s x n_c)
+  std::vector<std::string> gust_inputs;           // names of w (n_g), gust angles [rad]
 
   int num_structural() const { return static_cast<int>(coordinates.size()); }
   int num_controls() const { return static_cast<int>(control_surfaces.size()); }
+  int num_gusts() const { return static_cast<int>(gust_inputs.size()); }
   std::string coordinate_unit(int i) const {
     return coordinate_units.empty() ? "1" : coordinate_units[i];
   }
@@ -59,11 +63,14 @@ struct AeroReference {
 };
 
 // Tabulated generalized aerodynamic forces at one Mach number. Each matrix is
-// n_s x (n_s + n_c): the columns for q first, then those for d.
+// n_s x (n_s + n_c + n_g): the columns for q first, then those for d, then the gust columns
+// Q_sg (the last num_gust_columns). The Pade fit takes its common denominator from the plant's
+// columns (q and d) alone, so that adding a gust column changes no flutter result.
 struct AeroTable {
   double mach = 0.0;
   std::vector<double> reduced_frequencies;          // k, strictly increasing, >= 0
   std::vector<Eigen::MatrixXcd> matrices;           // Q(ik), one per k
+  int num_gust_columns = 0;                         // n_g
 
   int num_rows() const { return matrices.empty() ? 0 : static_cast<int>(matrices[0].rows()); }
   int num_columns() const { return matrices.empty() ? 0 : static_cast<int>(matrices[0].cols()); }

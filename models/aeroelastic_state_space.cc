@@ -29,24 +29,52 @@ void CheckCondition(const FlightCondition& condition, const char* who) {
   throw std::invalid_argument(msg.str());
 }
 
-void CheckCoefficient(const Matrix& coefficient, int n_s, int n_c, const char* who,
-                      const std::string& name) {
-  if (coefficient.rows() == n_s && coefficient.cols() == n_s + n_c) return;
+// Q's columns after the structural ones: the control surfaces d, then the gust inputs w. Both
+// enter alike (the same lag states, the same input derivatives); a gust has no structural
+// coupling, so its columns of M_sc, C_sc and K_sc are zero.
+struct AeroInputs {
+  int num_controls = 0, num_gusts = 0;
+  Matrix mass, damping, stiffness;  // [M_sc 0], [C_sc 0], [K_sc 0]: n_s x (n_c + n_g)
+  int count() const { return num_controls + num_gusts; }
+};
+
+void CheckCoefficient(const Matrix& coefficient, int n_s, const AeroInputs& inputs,
+                      const char* who, const std::string& name) {
+  if (coefficient.rows() == n_s && coefficient.cols() == n_s + inputs.count()) return;
   std::ostringstream msg;
   msg << who << ": " << name << " is " << coefficient.rows() << "x" << coefficient.cols()
-      << ", expected " << n_s << "x" << n_s + n_c << " (" << n_s << " coordinates, " << n_c
-      << " control surfaces)";
+      << ", expected " << n_s << "x" << n_s + inputs.count() << " (" << n_s << " coordinates, "
+      << inputs.num_controls << " control surfaces";
+  if (inputs.num_gusts > 0) msg << ", " << inputs.num_gusts << " gust inputs";
+  msg << ")";
   throw std::invalid_argument(msg.str());
 }
 
-// The structure's control-surface coupling matrix, or zeros when the deck gave none.
-Matrix CouplingOrZero(const Matrix& coupling, int n_s, int n_c, const char* name) {
-  if (coupling.size() == 0) return Matrix::Zero(n_s, n_c);
-  if (coupling.rows() == n_s && coupling.cols() == n_c) return coupling;
-  std::ostringstream msg;
-  msg << "ModalStructure: " << name << " is " << coupling.rows() << "x" << coupling.cols()
-      << ", expected " << n_s << "x" << n_c;
-  throw std::invalid_argument(msg.str());
+// The structure's control-surface coupling matrix, or zeros when the deck gave none, with zero
+// columns for the gusts.
+Matrix CouplingOrZero(const Matrix& coupling, int n_s, int n_c, int n_g, const char* name) {
+  Matrix result = Matrix::Zero(n_s, n_c + n_g);
+  if (coupling.size() == 0) return result;
+  if (coupling.rows() != n_s || coupling.cols() != n_c) {
+    std::ostringstream msg;
+    msg << "ModalStructure: " << name << " is " << coupling.rows() << "x" << coupling.cols()
+        << ", expected " << n_s << "x" << n_c;
+    throw std::invalid_argument(msg.str());
+  }
+  result.leftCols(n_c) = coupling;
+  return result;
+}
+
+AeroInputs CollectInputs(const ModalStructure& structure) {
+  AeroInputs inputs;
+  const int n_s = structure.num_structural();
+  inputs.num_controls = structure.num_controls();
+  inputs.num_gusts = structure.num_gusts();
+  const int n_c = inputs.num_controls, n_g = inputs.num_gusts;
+  inputs.mass = CouplingOrZero(structure.mass_sc, n_s, n_c, n_g, "M_sc");
+  inputs.damping = CouplingOrZero(structure.damping_sc, n_s, n_c, n_g, "C_sc");
+  inputs.stiffness = CouplingOrZero(structure.stiffness_sc, n_s, n_c, n_g, "K_sc");
+  return inputs;
 }
 
 // Eigen's triangular solve binds a reference to the data of an empty right-hand side, which is
@@ -88,6 +116,16 @@ std::vector<std::string> DerivativeNames(const std::string& base, int max_order,
   return result;
 }
 
+// u = [d; w; d'; w'; ...; d^(r); w^(r)]: "d:flap", "gust:wg", "ddot:flap", "gustdot:wg", ...
+std::vector<std::string> InputNames(const ModalStructure& structure, int max_order) {
+  std::vector<std::string> result;
+  for (int order = 0; order <= max_order; ++order) {
+    Append(&result, Prefixed(DerivativeName("d", order), structure.control_surfaces));
+    Append(&result, Prefixed(DerivativeName("gust", order), structure.gust_inputs));
+  }
+  return result;
+}
+
 // y = [q; q'; q''] where q and q' are states 0..2n_s-1 and q'' = accel_a x + accel_b u.
 void SetDisplacementVelocityAccelerationOutputs(int n_s, const Matrix& accel_a,
                                                 const Matrix& accel_b,
@@ -117,7 +155,8 @@ StateSpace BuildRogerStateSpace(const ModalStructure& structure, const AeroRefer
                                 const RogerFit& fit, const FlightCondition& condition) {
   const char* kWho = "Roger state space";
   CheckCondition(condition, kWho);
-  const int n_s = structure.num_structural(), n_c = structure.num_controls();
+  const AeroInputs inputs = CollectInputs(structure);
+  const int n_s = structure.num_structural(), n_c = inputs.count();
   const int n_lags = static_cast<int>(fit.lags.size());
   if (static_cast<int>(fit.coefficients.size()) != n_lags + 3) {
     std::ostringstream msg;
@@ -126,7 +165,7 @@ StateSpace BuildRogerStateSpace(const ModalStructure& structure, const AeroRefer
     throw std::invalid_argument(msg.str());
   }
   for (std::size_t j = 0; j < fit.coefficients.size(); ++j) {
-    CheckCoefficient(fit.coefficients[j], n_s, n_c, kWho, "A" + std::to_string(j));
+    CheckCoefficient(fit.coefficients[j], n_s, inputs, kWho, "A" + std::to_string(j));
   }
   const double qa = condition.dynamic_pressure() * reference.reference_area;
   const double b_over_v = reference.semichord / condition.velocity;
@@ -158,11 +197,9 @@ StateSpace BuildRogerStateSpace(const ModalStructure& structure, const AeroRefer
     ss.A.block(rc, rc, n_c, n_c) = -rate * Matrix::Identity(n_c, n_c);
     ss.B.block(rc, n_c, n_c, n_c).setIdentity();
   }
-  force_u.leftCols(n_c) = qa * aero_c(0) - CouplingOrZero(structure.stiffness_sc, n_s, n_c, "K_sc");
-  force_u.middleCols(n_c, n_c) =
-      qa * b_over_v * aero_c(1) - CouplingOrZero(structure.damping_sc, n_s, n_c, "C_sc");
-  force_u.rightCols(n_c) = qa * b_over_v * b_over_v * aero_c(2) -
-                           CouplingOrZero(structure.mass_sc, n_s, n_c, "M_sc");
+  force_u.leftCols(n_c) = qa * aero_c(0) - inputs.stiffness;
+  force_u.middleCols(n_c, n_c) = qa * b_over_v * aero_c(1) - inputs.damping;
+  force_u.rightCols(n_c) = qa * b_over_v * b_over_v * aero_c(2) - inputs.mass;
   const Matrix accel_a = Solve(mass_lu, force_x), accel_b = Solve(mass_lu, force_u);
   ss.A.middleRows(n_s, n_s) = accel_a;
   ss.B.middleRows(n_s, n_s) = accel_b;
@@ -172,9 +209,11 @@ StateSpace BuildRogerStateSpace(const ModalStructure& structure, const AeroRefer
     Append(&ss.state_names, Prefixed("lag" + std::to_string(j + 1), structure.coordinates));
   }
   for (int j = 0; j < n_lags; ++j) {
-    Append(&ss.state_names, Prefixed("lag" + std::to_string(j + 1), structure.control_surfaces));
+    const std::string lag = "lag" + std::to_string(j + 1);
+    Append(&ss.state_names, Prefixed(lag, structure.control_surfaces));
+    Append(&ss.state_names, Prefixed(lag, structure.gust_inputs));
   }
-  ss.input_names = DerivativeNames("d", 2, structure.control_surfaces);
+  ss.input_names = InputNames(structure, 2);
   SetDisplacementVelocityAccelerationOutputs(n_s, accel_a, accel_b, structure.coordinates, &ss);
   ss.CheckConsistent();
   return ss;
@@ -185,9 +224,10 @@ StateSpace BuildFrozenStateSpace(const ModalStructure& structure, const AeroRefe
                                  const FlightCondition& condition) {
   const char* kWho = "frozen-k state space";
   CheckCondition(condition, kWho);
-  const int n_s = structure.num_structural(), n_c = structure.num_controls();
-  CheckCoefficient(q_real, n_s, n_c, kWho, "Q_R");
-  CheckCoefficient(q_imag_over_k, n_s, n_c, kWho, "Q_I/k");
+  const AeroInputs inputs = CollectInputs(structure);
+  const int n_s = structure.num_structural(), n_c = inputs.count();
+  CheckCoefficient(q_real, n_s, inputs, kWho, "Q_R");
+  CheckCoefficient(q_imag_over_k, n_s, inputs, kWho, "Q_I/k");
   const double qa = condition.dynamic_pressure() * reference.reference_area;
   const double b_over_v = reference.semichord / condition.velocity;
   const Eigen::PartialPivLU<Matrix> mass_lu =
@@ -195,10 +235,8 @@ StateSpace BuildFrozenStateSpace(const ModalStructure& structure, const AeroRefe
   Matrix force_x(n_s, 2 * n_s), force_u(n_s, 3 * n_c);
   force_x << -(structure.stiffness - qa * q_real.leftCols(n_s)),
       -(structure.TotalDamping() - qa * b_over_v * q_imag_over_k.leftCols(n_s));
-  force_u << qa * q_real.rightCols(n_c) - CouplingOrZero(structure.stiffness_sc, n_s, n_c, "K_sc"),
-      qa * b_over_v * q_imag_over_k.rightCols(n_c) -
-          CouplingOrZero(structure.damping_sc, n_s, n_c, "C_sc"),
-      -CouplingOrZero(structure.mass_sc, n_s, n_c, "M_sc");
+  force_u << qa * q_real.rightCols(n_c) - inputs.stiffness,
+      qa * b_over_v * q_imag_over_k.rightCols(n_c) - inputs.damping, -inputs.mass;
   const Matrix accel_a = Solve(mass_lu, force_x), accel_b = Solve(mass_lu, force_u);
   StateSpace ss;
   ss.A = Matrix::Zero(2 * n_s, 2 * n_s);
@@ -207,7 +245,7 @@ StateSpace BuildFrozenStateSpace(const ModalStructure& structure, const AeroRefe
   ss.B = Matrix::Zero(2 * n_s, 3 * n_c);
   ss.B.bottomRows(n_s) = accel_b;
   ss.state_names = DerivativeNames("q", 1, structure.coordinates);
-  ss.input_names = DerivativeNames("d", 2, structure.control_surfaces);
+  ss.input_names = InputNames(structure, 2);
   SetDisplacementVelocityAccelerationOutputs(n_s, accel_a, accel_b, structure.coordinates, &ss);
   ss.CheckConsistent();
   return ss;
@@ -217,7 +255,8 @@ StateSpace BuildPadeStateSpace(const ModalStructure& structure, const AeroRefere
                                const PadeFit& fit, const FlightCondition& condition) {
   const char* kWho = "Pade state space";
   CheckCondition(condition, kWho);
-  const int n_s = structure.num_structural(), n_c = structure.num_controls();
+  const AeroInputs inputs = CollectInputs(structure);
+  const int n_s = structure.num_structural(), n_c = inputs.count();
   const int n_num = fit.numerator_order, n_den = fit.denominator_order;
   if (static_cast<int>(fit.numerator.size()) != n_num + 1 || fit.denominator.size() != n_den + 1) {
     std::ostringstream msg;
@@ -226,7 +265,7 @@ StateSpace BuildPadeStateSpace(const ModalStructure& structure, const AeroRefere
     throw std::invalid_argument(msg.str());
   }
   for (int m = 0; m <= n_num; ++m) {
-    CheckCoefficient(fit.numerator[m], n_s, n_c, kWho, "N" + std::to_string(m));
+    CheckCoefficient(fit.numerator[m], n_s, inputs, kWho, "N" + std::to_string(m));
   }
   const double qa = condition.dynamic_pressure() * reference.reference_area;
   const double b_over_v = reference.semichord / condition.velocity;
@@ -236,15 +275,12 @@ StateSpace BuildPadeStateSpace(const ModalStructure& structure, const AeroRefere
     return m < 0 || m > n_den ? 0.0 : fit.denominator(m) * std::pow(b_over_v, m);
   };
   const Matrix damping = structure.TotalDamping();
-  const Matrix mass_sc = CouplingOrZero(structure.mass_sc, n_s, n_c, "M_sc");
-  const Matrix damping_sc = CouplingOrZero(structure.damping_sc, n_s, n_c, "C_sc");
-  const Matrix stiffness_sc = CouplingOrZero(structure.stiffness_sc, n_s, n_c, "K_sc");
   std::vector<Matrix> left(degree + 1), right(degree + 1);
   for (int m = 0; m <= degree; ++m) {
     const double d2 = scaled_denominator(m - 2), d1 = scaled_denominator(m - 1),
                  d0 = scaled_denominator(m);
     left[m] = d2 * structure.mass + d1 * damping + d0 * structure.stiffness;
-    right[m] = -(d2 * mass_sc + d1 * damping_sc + d0 * stiffness_sc);
+    right[m] = -(d2 * inputs.mass + d1 * inputs.damping + d0 * inputs.stiffness);
     if (m <= n_num) {
       const double scale = qa * std::pow(b_over_v, m);
       left[m] -= scale * fit.numerator[m].leftCols(n_s);
@@ -272,7 +308,7 @@ StateSpace BuildPadeStateSpace(const ModalStructure& structure, const AeroRefere
     ss.B.block((degree - 1) * n_s, m * n_c, n_s, n_c) = Solve(leading_lu, right[m]);
   }
   ss.state_names = DerivativeNames("q", degree - 1, structure.coordinates);
-  ss.input_names = DerivativeNames("d", input_degree, structure.control_surfaces);
+  ss.input_names = InputNames(structure, input_degree);
   // q'' = d(q')/dt: a state when the companion form has three or more blocks, else the last
   // block row; the second block row of A and B says which in both cases.
   SetDisplacementVelocityAccelerationOutputs(n_s, ss.A.middleRows(n_s, n_s),

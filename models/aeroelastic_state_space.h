@@ -2,7 +2,12 @@
 // First-order state spaces (engine/state_space.h) of the aeroelastic plant (models/
 // aeroelastic_plant.h) at one flight condition, from a rational fit of Q (models/rational_fit.h).
 // Both use q_dyn = rho V^2 / 2, the force scale A_ref = reference_area, p = s b / V, and
-// C = ModalStructure::TotalDamping(). Q's columns split into Q_s (for q) and Q_c (for d).
+// C = ModalStructure::TotalDamping(). Q's columns split into Q_s (for q) and Q_c (for d), and
+// Q_g for the gust inputs w (gust angles w_g / V [rad]) when the structure names any. A gust
+// input enters exactly like a control surface without structural coupling (M_sc = C_sc =
+// K_sc = 0 in its columns): below, read d as [d; w], Q_c as [Q_c Q_g] and n_c as n_c + n_g.
+// Its lag states are driven by w' as a control surface's by d', so it adds no lag roots, and the
+// inputs gain the derivatives the form needs (w, w', w'' for Roger; up to w^(r) for Pade).
 //
 // Roger. With M_ae = M - q_dyn A_ref (b/V)^2 A2_s, C_ae = C - q_dyn A_ref (b/V) A1_s and
 // K_ae = K - q_dyn A_ref A0_s, and per lag beta_j (time constant b / (V beta_j)):
@@ -12,8 +17,9 @@
 //              + (q_dyn A_ref A0_c - K_sc) d + (q_dyn A_ref (b/V) A1_c - C_sc) d'
 //              + (q_dyn A_ref (b/V)^2 A2_c - M_sc) d''.
 //   x = [q; q'; r_1..r_L; e_1..e_L], u = [d; d'; d''], y = [q; q'; q''] (q'' has a D term).
-//   Names: "q:alpha", "qdot:alpha", "lag1:alpha", "lag1:flap"; inputs "d:flap", "ddot:flap",
-//   "dddot:flap"; outputs "q:alpha", "qdot:alpha", "qddot:alpha".
+//   Names: "q:alpha", "qdot:alpha", "lag1:alpha", "lag1:flap", "lag1:wg"; inputs by derivative
+//   order, controls then gusts: "d:flap", "gust:wg", "ddot:flap", "gustdot:wg", "dddot:flap",
+//   "gustddot:wg"; outputs "q:alpha", "qdot:alpha", "qddot:alpha".
 //
 // ADAM Pade (paper Eq. 5). Multiplying the equations of motion by D(p) gives
 //   sum_m P_m s^m q = sum_m R_m s^m d,   degree N = max(d + 2, n),
@@ -21,8 +27,8 @@
 //   R_m = q_dyn A_ref (b/V)^m N_{m,c} - (D_{m-2} M_sc + D_{m-1} C_sc + D_m K_sc),
 // normalised by P_N into companion form: x = [q; q'; ...; q^(N-1)], u = [d; d'; ...; d^(r)]
 // with r the degree of the right-hand polynomial (its highest non-zero R_m), y = [q; q'; q''].
-// Names: "q:alpha", "qdot:alpha", "qddot:alpha", "q(3):alpha", ...; inputs "d:flap", "ddot:flap",
-// "dddot:flap", "d(3):flap", ...
+// Names: "q:alpha", "qdot:alpha", "qddot:alpha", "q(3):alpha", ...; inputs "d:flap", "gust:wg",
+// "ddot:flap", "gustdot:wg", ..., "d(3):flap", "gust(3):wg", ...
 //
 // Both forms have the same characteristic roots for the same rational function: those of
 // det(M s^2 + C s + K - q_dyn A_ref Q_s(p)) plus the denominator (lag) roots.
@@ -56,8 +62,9 @@ StateSpace BuildAeroelasticStateSpace(const ModalStructure& structure,
 //   M q'' + (C - q_dyn A_ref (b/V) Q_I,s/k) q' + (K - q_dyn A_ref Q_R,s) q
 //     = (q_dyn A_ref Q_R,c - K_sc) d + (q_dyn A_ref (b/V) Q_I,c/k - C_sc) d' - M_sc d''.
 // q_real = Q_R(k) and q_imag_over_k = Q_I(k)/k (its k -> 0 limit is the caller's) are
-// n_s x (n_s + n_c). States q, q'; inputs d, d', d''; outputs q, q', q'': the names of the
-// fitted plants, so a flight control system closes around either alike.
+// n_s x (n_s + n_c + n_g), the gust columns frozen alike. States q, q'; inputs d, d', d''
+// (with the gusts as above); outputs q, q', q'': the names of the fitted plants, so a flight
+// control system closes around either alike.
 StateSpace BuildFrozenStateSpace(const ModalStructure& structure, const AeroReference& reference,
                                  const Eigen::MatrixXd& q_real,
                                  const Eigen::MatrixXd& q_imag_over_k,

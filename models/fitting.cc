@@ -58,6 +58,15 @@ void CheckTable(const AeroTable& table, const std::string& who) {
                                   std::to_string(table.num_columns()));
     }
   }
+  const int plant_columns = table.num_columns() - table.num_gust_columns;
+  if (table.num_gust_columns < 0 || plant_columns < table.num_rows()) {
+    throw std::invalid_argument(who + ": the table's " + std::to_string(table.num_gust_columns) +
+                                " gust columns leave " + std::to_string(plant_columns) +
+                                " of its " + std::to_string(table.num_columns()) +
+                                " columns for the plant; expected 0 <= gust columns and at "
+                                "least one plant column per row (" +
+                                std::to_string(table.num_rows()) + ")");
+  }
 }
 
 // Indices of the table's reduced frequencies in [k_min, k_max].
@@ -81,14 +90,18 @@ std::vector<int> SelectRange(const AeroTable& table, double k_min, double k_max,
   return selected;
 }
 
-double LargestNorm(const AeroTable& table, const std::vector<int>& selected) {
+// max_k ||Q(ik)||_2 over the selected k, of the first `columns` columns.
+double LargestNorm(const AeroTable& table, const std::vector<int>& selected, int columns) {
   double largest = 0.0;
   for (int i : selected) {
-    largest = std::max(largest, Eigen::JacobiSVD<Eigen::MatrixXcd>(table.matrices[i])
-                                    .singularValues()
-                                    .maxCoeff());
+    const Eigen::MatrixXcd q = table.matrices[i].leftCols(columns);
+    largest = std::max(largest, Eigen::JacobiSVD<Eigen::MatrixXcd>(q).singularValues().maxCoeff());
   }
   return largest;
+}
+
+double LargestNorm(const AeroTable& table, const std::vector<int>& selected) {
+  return LargestNorm(table, selected, table.num_columns());
 }
 
 // Q(0) as a real matrix; the table entry must be real up to noise.
@@ -304,18 +317,23 @@ PadeProblem SetUpPade(const AeroTable& table, const PadeOptions& options) {
   return problem;
 }
 
-// Average of the element denominators (step 2 of the recipe).
+// Average of the element denominators (step 2 of the recipe) over the plant's columns: the
+// gust columns share the plant's denominator but do not shape it.
 Eigen::VectorXd CommonDenominator(const AeroTable& table, const PadeProblem& problem,
                                   int iterations) {
   if (problem.d == 0) return Eigen::VectorXd::Ones(1);
   Eigen::VectorXd sum = Eigen::VectorXd::Zero(problem.d + 1);
-  const double scale = LargestNorm(table, problem.selected);
+  const double scale =
+      LargestNorm(table, problem.selected, table.num_columns() - table.num_gust_columns);
   const Eigen::MatrixXcd elements = ElementColumns(table, problem.selected,
                                                    Eigen::MatrixXd::Zero(table.num_rows(),
                                                                          table.num_columns()));
   const Eigen::VectorXd n0 = problem.n0.reshaped();
+  // Column-major flattening: the gust columns are the last elements.
+  const Eigen::Index plant_elements =
+      elements.cols() - Eigen::Index{table.num_rows()} * table.num_gust_columns;
   int count = 0;
-  for (Eigen::Index e = 0; e < elements.cols(); ++e) {
+  for (Eigen::Index e = 0; e < plant_elements; ++e) {
     if (elements.col(e).cwiseAbs().maxCoeff() < kNegligibleElement * scale) continue;
     Eigen::VectorXd denominator;
     if (FitElementDenominator(problem, elements.col(e), n0(e), iterations, &denominator)) {

@@ -9,9 +9,13 @@
 //  1. per element, Levy's linearisation N(p) - Q D(p) = 0 on [Re; Im], with N_0 = Q(0) fixed
 //     when k = 0 is in the range, followed by Sanathanan-Koerner iterations that weight each
 //     equation with 1 / |D_prev(p_k)| (so that the residual approaches |N/D - Q|);
-//  2. the common denominator D is the average of the element denominators (elements that are
-//     negligible, max_k |Q_ij| < 1e-10 max_k ||Q||_2, carry no information and are skipped);
-//  3. every numerator is refitted with D fixed, by linear least squares on |N/D - Q|.
+//  2. the common denominator D is the average of the element denominators of the plant's
+//     columns (q and d; elements that are negligible, max_k |Q_ij| < 1e-10 max_k ||Q||_2,
+//     carry no information and are skipped);
+//  3. every numerator, the gust columns' too, is refitted with D fixed, by linear least
+//     squares on |N/D - Q|.
+// Gust columns (AeroTable::num_gust_columns) are fitted like the others: Roger with the same
+// lags, Pade with the plant's denominator, so they add no aerodynamic states of their own.
 // The fits are computed in the scaled variable p / k_max to keep the Vandermonde-type columns
 // of comparable size; coefficients are returned for p itself.
 #include <functional>
@@ -30,7 +34,8 @@ struct RogerOptions {
   double k_max = std::numeric_limits<double>::infinity();
 };
 
-// Throws std::invalid_argument for bad lags, an empty range or a table without k = 0, and
+// Throws std::invalid_argument for bad lags, an empty range, a table without k = 0 or with
+// more gust columns than it has columns beyond the structural ones, and
 // NumericalError when the range holds too few reduced frequencies for the unknowns.
 RogerFit FitRoger(const AeroTable& table, const RogerOptions& options);
 
@@ -43,8 +48,9 @@ struct PadeOptions {
 };
 constexpr int kMaxPadeTerms = 15;
 
-// Throws std::invalid_argument for bad orders or an empty range, NumericalError for too few
-// reduced frequencies or a common denominator with a root in the right half p-plane.
+// Throws std::invalid_argument for bad orders, an empty range or a bad gust column count (as
+// for Roger), NumericalError for too few reduced frequencies or a common denominator with a
+// root in the right half p-plane.
 PadeFit FitPade(const AeroTable& table, const PadeOptions& options);
 
 // One Pade fit per k range (options.k_min and k_max are replaced by each range).

@@ -106,6 +106,17 @@ Eigen::MatrixXd StructuralStiffness(const TypicalSectionParameters& s, double m)
   return m * s.semichord * s.semichord * diagonal.asDiagonal().toDenseMatrix();
 }
 
+// Circulatory lift 2 pi rho U b C Q and its moments, per unit Q / U, in units of pi rho b U^2
+// (lift) and pi rho b^2 U^2 (moments): the flat-plate loading's lift, moment about the EA and
+// flap hinge moment.
+Eigen::VectorXd CirculationLever(const TypicalSectionParameters& s, const TFunctions& t) {
+  Eigen::VectorXd lever(s.with_flap ? 3 : 2);
+  lever(0) = 2.0;
+  lever(1) = 2.0 * (s.a + 0.5);
+  if (s.with_flap) lever(2) = -t.T12 / kPi;
+  return lever;
+}
+
 // Qhat(p) at p = ik: Theodorsen's lift and moments (BENCHMARKS.md) with h = b (h/b),
 // d/dt = (U/b) p, divided by q_dyn b^2 = rho U^2 b^2 / 2. Every bracket [...] of the closed
 // forms carries the factor pi rho b^2 U^2 = 2 pi q_dyn b^2 after this substitution; the
@@ -143,13 +154,7 @@ Eigen::MatrixXcd AerodynamicMatrix(const TypicalSectionParameters& s, const TFun
     noncirculatory(2, 2) = (-(t.T5 - t.T4 * t.T10) + 0.5 * t.T4 * t.T11 * p + t.T3 * p2) / pi2;
   }
 
-  // Circulatory lift 2 pi rho U b C Q and its moments, in the same units.
-  Eigen::VectorXd circulation_lever(n);
-  circulation_lever(0) = 2.0;
-  circulation_lever(1) = 2.0 * (a + 0.5);
-  if (s.with_flap) circulation_lever(2) = -t.T12 / kPi;
-
-  Eigen::MatrixXcd bracket = noncirculatory + C * circulation_lever * downwash;
+  Eigen::MatrixXcd bracket = noncirculatory + C * CirculationLever(s, t) * downwash;
   // Lift acts upward while the generalized force of h/b is positive down: -b L.
   bracket.row(0) *= -1.0;
   return 2.0 * kPi * bracket;
@@ -166,6 +171,7 @@ std::string DescribeSection(const TypicalSectionParameters& s) {
     name << " c=" << s.c << " x_beta=" << s.x_beta << " r_beta^2=" << s.r_beta_squared
          << " omega_beta=" << s.omega_beta;
   }
+  if (s.gust) name << " gust=wg";
   return name.str();
 }
 
@@ -195,14 +201,23 @@ Eigen::VectorXcd FlapColumn(const TypicalSectionParameters& s, double c, double 
   return q.col(2).head(s.with_flap ? 3 : 2);
 }
 
-Eigen::MatrixXcd WithControlColumns(const TypicalSectionParameters& s, const Eigen::MatrixXcd& q,
-                                    double k) {
+// The gust angle's column: the flat-plate loading of the steady pitch column, times S_LE(k).
+Eigen::VectorXcd GustColumn(const TypicalSectionParameters& s, const TFunctions& t, double k) {
+  Eigen::VectorXcd column =
+      2.0 * kPi * LeadingEdgeSearsFunction(k, s.circulation) * CirculationLever(s, t);
+  column(0) *= -1.0;  // the generalized force of h/b is -b L
+  return column;
+}
+
+Eigen::MatrixXcd WithInputColumns(const TypicalSectionParameters& s, const TFunctions& t,
+                                  const Eigen::MatrixXcd& q, double k) {
   std::vector<Eigen::VectorXcd> columns;
   if (s.hinge_drive) columns.push_back(Eigen::VectorXcd::Zero(q.rows()));
   if (s.le_flap) {
     columns.push_back(-q.col(1) + (s.le_hinge - s.a) * q.col(0) + FlapColumn(s, s.le_hinge, k));
   }
   if (s.te_flap) columns.push_back(FlapColumn(s, s.te_hinge, k));
+  if (s.gust) columns.push_back(GustColumn(s, t, k));
   Eigen::MatrixXcd result(q.rows(), q.cols() + static_cast<Eigen::Index>(columns.size()));
   result.leftCols(q.cols()) = q;
   for (std::size_t j = 0; j < columns.size(); ++j) result.col(q.cols() + j) = columns[j];
@@ -218,6 +233,26 @@ std::complex<double> TheodorsenFunction(double k, CirculationModel model) {
     throw std::invalid_argument(msg.str());
   }
   return model == CirculationModel::kExact ? ExactTheodorsen(k) : JonesTheodorsen(k);
+}
+
+std::complex<double> SearsFunction(double k, CirculationModel model) {
+  if (!(k >= 0.0) || !std::isfinite(k)) {
+    std::ostringstream msg;
+    msg << "SearsFunction: reduced frequency must be finite and >= 0; found k = " << k;
+    throw std::invalid_argument(msg.str());
+  }
+  const double j0 = std::cyl_bessel_j(0.0, k), j1 = std::cyl_bessel_j(1.0, k);
+  return TheodorsenFunction(k, model) * Complex(j0, -j1) + Complex(0.0, j1);
+}
+
+std::complex<double> LeadingEdgeSearsFunction(double k, CirculationModel model) {
+  return SearsFunction(k, model) * std::polar(1.0, -k);
+}
+
+double KussnerFunction(double s) {
+  if (std::isnan(s)) throw std::invalid_argument("KussnerFunction: s is NaN");
+  if (s < 0.0) return 0.0;
+  return 1.0 - 0.5 * std::exp(-0.13 * s) - 0.5 * std::exp(-s);
 }
 
 TFunctions ComputeTFunctions(double a, double c) {
@@ -296,6 +331,7 @@ AeroelasticPlant MakeTypicalSection(const TypicalSectionParameters& parameters,
   plant.structure.damping = Eigen::MatrixXd::Zero(n, n);
   plant.structure.stiffness = StructuralStiffness(s, m);
   AddControlInputs(s, &plant.structure);
+  if (s.gust) plant.structure.gust_inputs.push_back("wg");
   const std::string not_definite = DescribeNotPositiveDefinite(plant.structure.mass);
   if (!not_definite.empty()) {
     throw std::invalid_argument("typical section: mass " + not_definite +
@@ -308,8 +344,9 @@ AeroelasticPlant MakeTypicalSection(const TypicalSectionParameters& parameters,
   AeroTable table;
   table.mach = 0.0;
   table.reduced_frequencies = reduced_frequencies;
+  table.num_gust_columns = plant.structure.num_gusts();
   for (double k : reduced_frequencies) {
-    table.matrices.push_back(WithControlColumns(s, AerodynamicMatrix(s, t, k), k));
+    table.matrices.push_back(WithInputColumns(s, t, AerodynamicMatrix(s, t, k), k));
   }
   plant.tables.push_back(std::move(table));
   return plant;

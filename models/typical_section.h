@@ -19,6 +19,24 @@ enum class CirculationModel {
 // Theodorsen's function at reduced frequency k >= 0.
 std::complex<double> TheodorsenFunction(double k, CirculationModel model);
 
+// Sears' function for a sinusoidal vertical gust w_g e^(i w t) convected at U, the gust taken
+// at mid-chord: lift 2 pi rho U b w_g S(k), acting at the quarter chord,
+//   S(k) = C(k) [J0(k) - i J1(k)] + i J1(k),   S(0) = 1.
+// The chordwise loading is the flat plate's at every k (the Kussner-Schwarz coefficients of
+// the series terms vanish by the Bessel recurrence), so every load scales with S(k).
+std::complex<double> SearsFunction(double k, CirculationModel model);
+// The same with the gust taken where it meets the leading edge, one semichord earlier:
+// S_LE(k) = S(k) e^(-ik). It is the causal one (its indicial response is Kussner's function,
+// zero before the gust arrives) and smooth (S_LE -> e^(-i pi/4) / sqrt(2 pi k), while the phase
+// of S turns like e^(ik)), which is why rational fits approximate it well (max error 0.03 with
+// Roger lags 0.1, 0.3, 0.8 on k in [0, 3]) and the mid-chord S(k) poorly (0.18).
+std::complex<double> LeadingEdgeSearsFunction(double k, CirculationModel model);
+
+// Kussner's sharp-edged-gust lift function in R.T. Jones's form, the gust front at the leading
+// edge at s = 0: psi(s) = 1 - 0.5 e^(-0.13 s) - 0.5 e^(-s), s = U t / b >= 0 (semichords
+// travelled); psi = 0 for s < 0.
+double KussnerFunction(double s);
+
 // Theodorsen's T-functions for hinge c and elastic axis a (semichords from mid-chord).
 struct TFunctions {
   double T1, T3, T4, T5, T7, T8, T9, T10, T11, T12, T13;
@@ -53,6 +71,13 @@ struct TypicalSectionParameters {
   bool hinge_drive = false;
   bool le_flap = false, te_flap = false;
   double le_hinge = -0.6, te_hinge = 0.6;
+
+  // Gust input "wg" (after the control inputs): the gust angle w_g / V [rad] of a vertical
+  // gust (upward positive) where it meets the leading edge. Its column of Qhat is the steady
+  // pitch column (a gust angle is an angle of attack in steady flow) times S_LE(k): lift
+  // 2 pi rho U b w_g S_LE, moment about the EA b (a + 1/2) times the lift, flap hinge moment
+  // -rho U^2 b^2 T12 S_LE w_g / U (the flat-plate loading over the flap).
+  bool gust = false;
 };
 
 // The sections of the shipped models (models/hodges_pierce, models/flap_3dof), b = 1 m,
@@ -65,7 +90,8 @@ TypicalSectionParameters HodgesPierceSection();
 TypicalSectionParameters FlapSection();
 
 // Structural matrices (M, K, no damping) and a table of Qhat(ik) at the given k, built from the
-// closed forms; names the coordinates "h/b", "alpha" and "beta", and the control inputs above.
+// closed forms; names the coordinates "h/b", "alpha" and "beta", the control inputs and the
+// gust input above.
 AeroelasticPlant MakeTypicalSection(const TypicalSectionParameters& parameters,
                                     const std::vector<double>& reduced_frequencies);
 

@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <string>
+#include <variant>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -217,6 +220,149 @@ TEST(AeroelasticStateSpace, RejectsMismatchedFitAndFlightCondition) {
   } catch (const std::invalid_argument& e) {
     EXPECT_STREQ(e.what(), "Roger state space: A3 is 3x3, expected 2x2 (2 coordinates, 0 control "
                            "surfaces)");
+  }
+}
+
+// TS-HP with a prescribed trailing-edge flap and the Sears gust column: q = {h/b, alpha},
+// d = {te_flap}, w = {wg}.
+AeroelasticPlant SectionWithFlapAndGust(bool gust) {
+  TypicalSectionParameters s = HodgesPierceSection(CirculationModel::kExact);
+  s.te_flap = true;
+  s.gust = gust;
+  return MakeTypicalSection(s, BenchmarkFitFrequencies());
+}
+
+std::vector<AeroFit> RogerAndPadeFits(const AeroTable& table) {
+  return {FitRogerLags(table, {0.1, 0.3, 0.8}), FitPade(table, PadeOptions{})};
+}
+
+// y(i omega) of a state space for inputs u = (i omega)^order at every derivative order of input
+// column `column` (of `columns` per order), zero elsewhere.
+Eigen::VectorXcd HarmonicResponse(const StateSpace& ss, double omega, int column, int columns) {
+  const Complex iw(0.0, omega);
+  Eigen::VectorXcd u = Eigen::VectorXcd::Zero(ss.num_inputs());
+  for (int order = 0; order * columns < ss.num_inputs(); ++order) {
+    u(order * columns + column) = std::pow(iw, order);
+  }
+  const Eigen::MatrixXcd resolvent =
+      iw * Eigen::MatrixXcd::Identity(ss.num_states(), ss.num_states()) - ss.A;
+  return ss.C * resolvent.partialPivLu().solve(ss.B * u) + ss.D.cast<Complex>() * u;
+}
+
+TEST(AeroelasticStateSpace, GustAndControlTransfersEqualDirectFrequencyResponse) {
+  // (-w^2 M + i w C + K - q_dyn A_ref Q_s) q = q_dyn A_ref Q_j(p) u_j for u_j = e^{i w t}: the
+  // control column j = 0 and the gust column j = 1 (no structural coupling in either).
+  const AeroelasticPlant plant = SectionWithFlapAndGust(true);
+  const ModalStructure& s = plant.structure;
+  const double velocity = 150.0, omega = 55.0, b = plant.reference.semichord;
+  const FlightCondition condition{kBenchmarkDensity, velocity};
+  const double qa = condition.dynamic_pressure() * plant.reference.reference_area;
+  const Complex iw(0.0, omega), p = iw * b / velocity;
+  for (const AeroFit& fit : RogerAndPadeFits(plant.tables[0])) {
+    const Eigen::MatrixXcd q = std::visit([&](const auto& f) { return f.Evaluate(p); }, fit);
+    const Eigen::MatrixXcd dynamic =
+        -omega * omega * s.mass + iw * s.TotalDamping() + s.stiffness - qa * q.leftCols(2);
+    const StateSpace dut = BuildAeroelasticStateSpace(s, plant.reference, fit, condition);
+    for (int j = 0; j < 2; ++j) {
+      const Eigen::VectorXcd direct = dynamic.partialPivLu().solve(qa * q.col(2 + j));
+      const Eigen::VectorXcd expected =
+          (Eigen::VectorXcd(6) << direct, iw * direct, iw * iw * direct).finished();
+      const Eigen::VectorXcd y = HarmonicResponse(dut, omega, j, 2);
+      EXPECT_LT((y - expected).norm(), kRelativeTolerance * expected.norm())
+          << FitKindName(fit) << " input column " << j;
+    }
+  }
+}
+
+TEST(AeroelasticStateSpace, NamesGustInputsAfterControlsAtEachDerivativeOrder) {
+  const AeroelasticPlant plant = SectionWithFlapAndGust(true);
+  const StateSpace roger = BuildRogerStateSpace(plant.structure, plant.reference,
+                                                FitRogerLags(plant.tables[0], {0.1, 0.3}),
+                                                {kBenchmarkDensity, 100.0});
+  EXPECT_EQ(roger.state_names,
+            (std::vector<std::string>{"q:h/b", "q:alpha", "qdot:h/b", "qdot:alpha", "lag1:h/b",
+                                      "lag1:alpha", "lag2:h/b", "lag2:alpha", "lag1:te_flap",
+                                      "lag1:wg", "lag2:te_flap", "lag2:wg"}));
+  EXPECT_EQ(roger.input_names,
+            (std::vector<std::string>{"d:te_flap", "gust:wg", "ddot:te_flap", "gustdot:wg",
+                                      "dddot:te_flap", "gustddot:wg"}));
+  const StateSpace pade = BuildPadeStateSpace(plant.structure, plant.reference,
+                                              FitPade(plant.tables[0], PadeOptions{}),
+                                              {kBenchmarkDensity, 100.0});
+  EXPECT_EQ(pade.input_names,
+            (std::vector<std::string>{"d:te_flap", "gust:wg", "ddot:te_flap", "gustdot:wg",
+                                      "dddot:te_flap", "gustddot:wg", "d(3):te_flap",
+                                      "gust(3):wg", "d(4):te_flap", "gust(4):wg"}));
+}
+
+TEST(AeroelasticStateSpace, GustLeavesThePlantsDynamicsAsTheyWere) {
+  // Pade: the same states and A (the gust only adds B columns). Roger: the gust-free A on its
+  // states, plus one lag state per lag driven by w' alone, at the lag's root -beta V / b.
+  const AeroelasticPlant with = SectionWithFlapAndGust(true);
+  const AeroelasticPlant without = SectionWithFlapAndGust(false);
+  const FlightCondition condition{kBenchmarkDensity, 150.0};
+  const std::vector<AeroFit> fits_with = RogerAndPadeFits(with.tables[0]);
+  const std::vector<AeroFit> fits_without = RogerAndPadeFits(without.tables[0]);
+  for (std::size_t f = 0; f < fits_with.size(); ++f) {
+    const StateSpace dut =
+        BuildAeroelasticStateSpace(with.structure, with.reference, fits_with[f], condition);
+    const StateSpace plant = BuildAeroelasticStateSpace(without.structure, without.reference,
+                                                        fits_without[f], condition);
+    std::vector<int> same;
+    for (const std::string& name : plant.state_names) {
+      const auto it = std::find(dut.state_names.begin(), dut.state_names.end(), name);
+      ASSERT_NE(it, dut.state_names.end()) << name;
+      same.push_back(static_cast<int>(it - dut.state_names.begin()));
+    }
+    const Eigen::MatrixXd a_same = dut.A(same, same);
+    EXPECT_LT((a_same - plant.A).norm(), kRelativeTolerance * plant.A.norm())
+        << FitKindName(fits_with[f]);
+    const int extra = dut.num_states() - plant.num_states();
+    EXPECT_EQ(extra, std::holds_alternative<RogerFit>(fits_with[f]) ? 3 : 0);
+    for (int i = 0; i < dut.num_states(); ++i) {
+      if (std::find(same.begin(), same.end(), i) != same.end()) continue;
+      const double rate = std::get<RogerFit>(fits_with[f]).lags.at(dut.state_names[i][3] - '1') *
+                          condition.velocity / with.reference.semichord;
+      EXPECT_NEAR(dut.A(i, i), -rate, kRelativeTolerance * rate) << dut.state_names[i];
+      EXPECT_NEAR(dut.A.row(i).cwiseAbs().sum(), rate, kRelativeTolerance * rate)
+          << dut.state_names[i] << " couples only to itself";
+    }
+  }
+}
+
+TEST(AeroelasticStateSpace, FrozenPlantTakesTheGustColumnLikeAControl) {
+  // At s = i k V / b the frozen plant's Q_R + (p/k) Q_I is Q(ik) exactly.
+  const AeroelasticPlant plant = SectionWithFlapAndGust(true);
+  const ModalStructure& s = plant.structure;
+  const int i = 8;  // k = 0.5
+  const double k = plant.tables[0].reduced_frequencies[i];
+  const Eigen::MatrixXcd& q = plant.tables[0].matrices[i];
+  const FlightCondition condition{kBenchmarkDensity, 150.0};
+  const double omega = k * condition.velocity / plant.reference.semichord;
+  const double qa = condition.dynamic_pressure() * plant.reference.reference_area;
+  const StateSpace dut =
+      BuildFrozenStateSpace(s, plant.reference, q.real(), q.imag() / k, condition);
+  EXPECT_EQ(dut.input_names,
+            (std::vector<std::string>{"d:te_flap", "gust:wg", "ddot:te_flap", "gustdot:wg",
+                                      "dddot:te_flap", "gustddot:wg"}));
+  const Eigen::MatrixXcd dynamic =
+      -omega * omega * s.mass + Complex(0.0, omega) * s.TotalDamping() + s.stiffness -
+      qa * q.leftCols(2);
+  const Eigen::VectorXcd direct = dynamic.partialPivLu().solve(qa * q.col(3));
+  EXPECT_LT((HarmonicResponse(dut, omega, 1, 2).head(2) - direct).norm(),
+            kRelativeTolerance * direct.norm());
+}
+
+TEST(AeroelasticStateSpace, MismatchedGustColumnsAreNamedInTheMessage) {
+  const AeroelasticPlant plant = SectionWithFlapAndGust(true);
+  RogerFit roger = FitRogerLags(plant.tables[0], {0.1});
+  roger.coefficients[1] = Eigen::MatrixXd::Zero(2, 3);
+  try {
+    BuildRogerStateSpace(plant.structure, plant.reference, roger, {1.0, 100.0});
+    FAIL() << "expected std::invalid_argument";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "Roger state space: A1 is 2x3, expected 2x4 (2 coordinates, 1 control "
+                           "surfaces, 1 gust inputs)");
   }
 }
 

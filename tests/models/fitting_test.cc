@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <complex>
+#include <functional>
 #include <iostream>
 #include <stdexcept>
 #include <string>
@@ -339,6 +340,87 @@ TEST(FitPade, RejectsTooFewFrequenciesAndEmptyRange) {
   EXPECT_EQ(MessageOf([&] { FitPade(table, options); }),
             "Pade fit: no reduced frequency of the table lies in [1.5, 2] (the table spans "
             "[0, 1])");
+}
+
+// The TS-HP table with and without the section's gust column (S_LE, models/typical_section.h).
+AeroTable HodgesPierceTable(bool gust) {
+  TypicalSectionParameters s = HodgesPierce();
+  s.gust = gust;
+  return MakeTypicalSection(s, kHodgesPierceGrid).tables[0];
+}
+
+// max_k |fit - table| / max_k |table| of one 1x1 table, Roger with the benchmark lags.
+double RogerScalarError(const std::function<Complex(double)>& q) {
+  const AeroTable table =
+      TableOf([&](Complex p) { return Eigen::MatrixXcd::Constant(1, 1, q(p.imag())); },
+              kHodgesPierceGrid);
+  RogerOptions options;
+  options.lags = {0.1, 0.3, 0.8};
+  return FitRoger(table, options).errors.max_relative_to_element(0, 0);
+}
+
+TEST(FitRoger, FitsCausalLeadingEdgeSearsWellAndMidChordSearsPoorly) {
+  // Why the section's gust column takes the gust at the leading edge (models/typical_section.h):
+  // S_LE is causal and smooth, S (mid-chord) leads in phase by k, which no stable rational
+  // function of few lags follows. Measured: 0.031 and 0.178 relative to |S(0)| = 1.
+  const double leading_edge = RogerScalarError(
+      [](double k) { return LeadingEdgeSearsFunction(k, CirculationModel::kExact); });
+  const double mid_chord =
+      RogerScalarError([](double k) { return SearsFunction(k, CirculationModel::kExact); });
+  std::cout << "Roger (0.1, 0.3, 0.8) fit error of S_LE " << leading_edge << ", of S "
+            << mid_chord << "\n";
+  EXPECT_LT(leading_edge, 0.035);
+  EXPECT_GT(mid_chord, 0.15);
+}
+
+TEST(FitRoger, GustColumnSharesTheLagsAndLeavesThePlantsCoefficients) {
+  // Each element is fitted on its own, so the gust column only adds columns.
+  RogerOptions options;
+  options.lags = {0.1, 0.3, 0.8};
+  const RogerFit plant = FitRoger(HodgesPierceTable(false), options);
+  const RogerFit dut = FitRoger(HodgesPierceTable(true), options);
+  ASSERT_EQ(dut.coefficients.size(), plant.coefficients.size());
+  for (std::size_t m = 0; m < dut.coefficients.size(); ++m) {
+    ASSERT_EQ(dut.coefficients[m].cols(), 3);
+    EXPECT_LT((dut.coefficients[m].leftCols(2) - plant.coefficients[m]).norm(),
+              kRoundOffFitTol * plant.coefficients[m].norm())
+        << "A" << m;
+  }
+  // The gust column's own error: S_LE's fit error (above) in every row.
+  EXPECT_LT(dut.errors.max_relative_to_element.col(2).maxCoeff(), 0.035);
+}
+
+TEST(FitPade, GustColumnTakesThePlantsCommonDenominator) {
+  // The denominator is averaged over the plant's elements only: bit for bit the gust-free
+  // one (TS-HP: 1 + 15.2861 p + 40.5445 p^2), so the gust changes no flutter result.
+  const PadeFit plant = FitPade(HodgesPierceTable(false), PadeOptions{});
+  const PadeFit dut = FitPade(HodgesPierceTable(true), PadeOptions{});
+  EXPECT_EQ(dut.denominator, plant.denominator);
+  for (std::size_t m = 0; m < dut.numerator.size(); ++m) {
+    EXPECT_LT((dut.numerator[m].leftCols(2) - plant.numerator[m]).norm(),
+              kRoundOffFitTol * plant.numerator[m].norm())
+        << "N" << m;
+  }
+  std::cout << "TS-HP Pade N4/D2 gust column fit error (own element) "
+            << dut.errors.max_relative_to_element.col(2).transpose() << "\n";
+  // Measured 0.048 in both rows (one column shape times S_LE): larger than Roger's 0.031,
+  // because the denominator is the plant's, not one chosen for S_LE.
+  EXPECT_LT(dut.errors.max_relative_to_element.col(2).maxCoeff(), 0.05);
+}
+
+TEST(FitPade, RejectsMoreGustColumnsThanTheTableSpares) {
+  AeroTable table = HodgesPierceTable(true);
+  table.num_gust_columns = 2;  // 3 columns for 2 rows: one would be left for the plant
+  const std::string expected =
+      "gust columns leave 1 of its 3 columns for the plant; expected 0 <= gust columns and at "
+      "least one plant column per row (2)";
+  EXPECT_EQ(MessageOf([&] { FitPade(table, PadeOptions{}); }),
+            "Pade fit: the table's 2 " + expected);
+  RogerOptions options;
+  options.lags = {0.1};
+  EXPECT_EQ(MessageOf([&] { FitRoger(table, options); }), "Roger fit: the table's 2 " + expected);
+  table.num_gust_columns = -1;
+  EXPECT_THROW(FitRoger(table, options), std::invalid_argument);
 }
 
 TEST(ComputeFitErrors, ReportsKnownErrorsPerElement) {

@@ -113,6 +113,76 @@ TEST(TheodorsenFunction, RejectsNegativeReducedFrequency) {
                std::invalid_argument);
 }
 
+TEST(SearsFunction, MatchesPublishedCheckValues) {
+  // BENCHMARKS.md, "Gusts and turbulence" (4 printed digits), gust at mid-chord.
+  const struct { double k; Complex expected; } cases[] = {
+      {0.1, {0.8212, -0.1635}}, {0.5, {0.5246, -0.0440}}, {1.0, {0.3686, 0.1259}}};
+  for (const auto& c : cases) {
+    const Complex dut = SearsFunction(c.k, CirculationModel::kExact);
+    EXPECT_NEAR(dut.real(), c.expected.real(), kFourDigitTol) << "k = " << c.k;
+    EXPECT_NEAR(dut.imag(), c.expected.imag(), kFourDigitTol) << "k = " << c.k;
+  }
+  EXPECT_EQ(SearsFunction(0.0, CirculationModel::kExact), Complex(1.0, 0.0));
+}
+
+TEST(SearsFunction, LeadingEdgeReferenceApproachesItsHighFrequencyAsymptote) {
+  // Hankel asymptotics (C -> 1/2, J_n ~ sqrt(2 / pi k) cos(k - n pi/2 - pi/4)): the e^(-ik)
+  // parts of S cancel and S_LE = S e^(-ik) -> e^(-i pi/4) / sqrt(2 pi k), with a relative
+  // correction of order 1/k (measured 0.125 / k).
+  for (double k : {20.0, 50.0, 200.0}) {
+    const double order_one_over_k = 1.0 / k;
+    const Complex asymptote = std::polar(1.0 / std::sqrt(2.0 * kPi * k), -kPi / 4.0);
+    const Complex dut = LeadingEdgeSearsFunction(k, CirculationModel::kExact);
+    EXPECT_LT(std::abs(dut / asymptote - 1.0), order_one_over_k) << "k = " << k;
+  }
+}
+
+TEST(SearsFunction, JonesKussnerApproximatesLeadingEdgeSearsAsMeasured) {
+  // Jones's Kussner form is the step response of psi(p) = 1 - 0.5 p/(p + 0.13) - 0.5 p/(p + 1),
+  // an approximation of S_LE. Measured on a 0.001 grid: max |S_LE - psi| is 0.047 on
+  // k in [0, 0.5] (near k = 0.1) and 0.119 on [0, 3]: the gust tests' tolerances rest on this.
+  auto jones = [](double k) {
+    const Complex p(0.0, k);
+    return 1.0 - 0.5 * p / (p + 0.13) - 0.5 * p / (p + 1.0);
+  };
+  double worst_low = 0.0, worst_all = 0.0;
+  for (int i = 0; i <= 3000; ++i) {
+    const double k = 0.001 * i;
+    const double difference =
+        std::abs(LeadingEdgeSearsFunction(k, CirculationModel::kExact) - jones(k));
+    worst_all = std::max(worst_all, difference);
+    if (k <= 0.5) worst_low = std::max(worst_low, difference);
+  }
+  EXPECT_NEAR(worst_low, 0.047, 0.001);
+  EXPECT_NEAR(worst_all, 0.119, 0.001);
+}
+
+TEST(SearsFunction, RejectsNegativeReducedFrequency) {
+  try {
+    SearsFunction(-0.5, CirculationModel::kExact);
+    ADD_FAILURE() << "expected std::invalid_argument";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(),
+                 "SearsFunction: reduced frequency must be finite and >= 0; found k = -0.5");
+  }
+  EXPECT_THROW(LeadingEdgeSearsFunction(std::nan(""), CirculationModel::kJones),
+               std::invalid_argument);
+}
+
+TEST(KussnerFunction, IsJonesFormZeroBeforeTheGustArrives) {
+  EXPECT_EQ(KussnerFunction(-1.0), 0.0);
+  EXPECT_NEAR(KussnerFunction(0.0), 0.0, kRoundOffTol);
+  EXPECT_NEAR(KussnerFunction(2.0), 1.0 - 0.5 * std::exp(-0.26) - 0.5 * std::exp(-2.0),
+              kRoundOffTol);
+  EXPECT_NEAR(KussnerFunction(1e3), 1.0, kRoundOffTol);
+  try {
+    KussnerFunction(std::nan(""));
+    ADD_FAILURE() << "expected std::invalid_argument";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "KussnerFunction: s is NaN");
+  }
+}
+
 TEST(ComputeTFunctions, MatchesPublishedCheckValues) {
   // BENCHMARKS.md, a = -0.4, c = 0.6.
   const TFunctions dut = ComputeTFunctions(-0.4, 0.6);
@@ -271,6 +341,68 @@ TEST(MakeTypicalSection, JonesTableIsRogerFormWithJonesLags) {
   const Eigen::MatrixXcd q_exact = exact.tables[0].matrices[5];
   const Eigen::MatrixXcd q_jones = dut.tables[0].matrices.back();
   EXPECT_GT((q_exact - q_jones).norm(), 1e-3 * q_exact.norm());
+}
+
+// Hinge moment (trailing edge down) of the flat plate's steady loading
+// Delta p = 2 rho U^2 alpha sqrt((1 - x) / (1 + x)) over a flap hinged at c, in units of
+// q_dyn b^2 alpha: -4 integral_c^1 sqrt((1 - x) / (1 + x)) (x - c) dx, by Simpson's rule (the
+// integrand is bounded on [c, 1] for c > -1; its square-root end point at x = 1 slows Simpson
+// to O(h^1.5): 20000 intervals leave about 1e-8).
+double FlatPlateHingeMoment(double c) {
+  constexpr int kIntervals = 20000;
+  const double h = (1.0 - c) / kIntervals;
+  double sum = 0.0;
+  for (int i = 0; i <= kIntervals; ++i) {
+    const double x = c + i * h;
+    const double weight = (i == 0 || i == kIntervals) ? 1.0 : (i % 2 == 1 ? 4.0 : 2.0);
+    sum += weight * std::sqrt((1.0 - x) / (1.0 + x)) * (x - c);
+  }
+  return -4.0 * sum * h / 3.0;
+}
+
+TEST(MakeTypicalSection, GustColumnIsSteadyPitchColumnTimesLeadingEdgeSears) {
+  // Steady flow: a gust angle is an angle of attack, so the gust column at k = 0 is the pitch
+  // column. Unsteady: Sears' loading keeps the flat plate's shape, so lift, moment (lift at the
+  // quarter chord) and hinge moment all scale with S_LE(k).
+  const std::vector<double> k = {0.0, 0.3, 1.5};
+  for (TypicalSectionParameters s : {HodgesPierce(), FlapCase()}) {
+    s.gust = true;
+    const AeroelasticPlant dut = MakeTypicalSection(s, k);
+    const int n = dut.structure.num_structural();
+    ASSERT_EQ(dut.structure.gust_inputs, std::vector<std::string>{"wg"});
+    ASSERT_EQ(dut.tables[0].num_gust_columns, 1);
+    ASSERT_EQ(dut.tables[0].num_columns(), n + 1);
+    const Eigen::VectorXcd steady_pitch = dut.tables[0].matrices[0].col(1);
+    EXPECT_LT((dut.tables[0].matrices[0].col(n) - steady_pitch).norm(),
+              kRoundOffTol * steady_pitch.norm());
+    for (std::size_t i = 0; i < k.size(); ++i) {
+      const Complex sears = LeadingEdgeSearsFunction(k[i], s.circulation);
+      const Eigen::VectorXcd gust = dut.tables[0].matrices[i].col(n);
+      // -b L / (q_dyn b^2) with L = 2 pi rho U b w_g S_LE: -4 pi S_LE per unit w_g / U.
+      EXPECT_NEAR(std::abs(gust(0) - (-4.0 * kPi * sears)), 0.0, kRoundOffTol) << k[i];
+      EXPECT_NEAR(std::abs(gust(1) - (s.a + 0.5) * (-gust(0))), 0.0, kRoundOffTol) << k[i];
+      if (s.with_flap) {
+        constexpr double kQuadratureTol = 1e-7;
+        EXPECT_NEAR(std::abs(gust(2) - FlatPlateHingeMoment(s.c) * sears), 0.0, kQuadratureTol)
+            << k[i];
+      }
+    }
+  }
+}
+
+TEST(MakeTypicalSection, GustColumnComesAfterControlsAndLeavesThemUnchanged) {
+  TypicalSectionParameters s = HodgesPierce();
+  s.te_flap = true;
+  const std::vector<double> k = {0.0, 0.2, 1.0};
+  const AeroelasticPlant without = MakeTypicalSection(s, k);
+  s.gust = true;
+  const AeroelasticPlant dut = MakeTypicalSection(s, k);
+  EXPECT_EQ(dut.structure.control_surfaces, std::vector<std::string>{"te_flap"});
+  EXPECT_EQ(without.tables[0].num_gust_columns, 0);
+  EXPECT_TRUE(without.structure.gust_inputs.empty());
+  for (std::size_t i = 0; i < k.size(); ++i) {
+    EXPECT_EQ(dut.tables[0].matrices[i].leftCols(3), without.tables[0].matrices[i]);
+  }
 }
 
 TEST(MakeTypicalSection, RejectsBadParametersAndFrequencies) {
