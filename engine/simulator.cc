@@ -913,6 +913,13 @@ Simulator::Simulator(StateSpace system, SimulationOptions options)
       64.0 * std::numeric_limits<double>::epsilon() *
       std::max({std::abs(o.t_start), std::abs(o.t_final), o.output_step});
   ChooseLinearSolver(options.linear_solver, &impl_->base);
+  const SimulationOptions& checked = impl_->options;
+  const double span = checked.t_final - checked.t_start;
+  for (const double t : checked.input_breakpoints_s) {
+    ThrowIfInvalid(std::isfinite(t), "input breakpoint must be finite; found " + Str(t));
+    if (t <= checked.t_start || t >= checked.t_final) continue;
+    AddPeriodicEvent({t, span, [](double, Eigen::VectorXd&) {}});   // once: t + span > t_final
+  }
 }
 
 Simulator::~Simulator() = default;

@@ -29,6 +29,10 @@ struct SimulationOptions {
   double atol = 1e-10;
   long max_steps = 10'000'000;
   LinearSolverKind linear_solver = LinearSolverKind::kAuto;
+  // Times where the input u(t) jumps or kinks (a doublet's edges, a gust's end): CVODE stops
+  // and restarts at each one inside (t_start, t_final), as at a periodic instant with no update,
+  // so that no step straddles one (counted in periodic_instants).
+  std::vector<double> input_breakpoints_s;
 };
 
 // Cumulative CVODE counters (summed across re-initialisations).

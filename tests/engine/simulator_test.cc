@@ -168,6 +168,34 @@ TEST(Simulator, OutputsExactlyOnTheRequestedGrid) {
     EXPECT_EQ(rec.t[k], 0.3 + static_cast<double>(k) * 0.1) << "k = " << k;
 }
 
+// A lag dx/dt = -x + u with a unit step at t_s = 0.3137 (between outputs): with the step as a
+// breakpoint CVODE stops there, x(t) = 1 - e^-(t - t_s) after it, and no step straddles it.
+TEST(Simulator, InputBreakpointStopsCvodeAtTheJump) {
+  StateSpace lag;
+  lag.A = -Eigen::MatrixXd::Identity(1, 1);
+  lag.B = Eigen::MatrixXd::Identity(1, 1);
+  lag.C = Eigen::MatrixXd::Identity(1, 1);
+  lag.D = Eigen::MatrixXd::Zero(1, 1);
+  const double t_step = 0.3137;
+  const InputFunction step = [t_step](double t) {
+    return Eigen::VectorXd::Constant(1, t >= t_step ? 1.0 : 0.0);
+  };
+  SimulationOptions options;
+  options.t_final = 2.0;
+  options.output_step = 0.01;
+  options.input_breakpoints_s = {t_step, -1.0, 5.0};   // the last two outside the run: ignored
+  Recording rec;
+  const SolverStatistics stats =
+      SimulateLti(lag, Eigen::VectorXd::Zero(1), step, options, rec);
+  EXPECT_EQ(stats.periodic_instants, 1);
+  double worst = 0.0;
+  for (std::size_t k = 0; k < rec.t.size(); ++k) {
+    const double exact = rec.t[k] < t_step ? 0.0 : 1.0 - std::exp(-(rec.t[k] - t_step));
+    worst = std::max(worst, std::abs(rec.x[k](0) - exact));
+  }
+  EXPECT_LT(worst, kGlobalErrorFactor * (options.rtol + options.atol));
+}
+
 TEST(Simulator, AutoPicksModalForADiagonalisableSystem) {
   SimulationOptions options;
   Simulator dut(CoupledOscillators(), options);
