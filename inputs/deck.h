@@ -6,6 +6,7 @@
 #include <utility>
 #include <vector>
 
+#include "engine/excitation.h"
 #include "models/aeroelastic_plant.h"
 #include "models/flight_control_system.h"
 
@@ -36,6 +37,16 @@ struct InitialCondition {
   double velocity = 0;      // [coordinate unit / time]
 };
 
+// A command input of a simulation: an excitation (engine/excitation.h) added to one signal.
+struct SimulationInput {
+  std::string signal;        // an external input of the fcs, e.g. "pilot.cmd"
+  Excitation excitation;     // amplitude in the signal's unit, times [time], frequencies [Hz]
+};
+
+// The deck keys an excitation shape takes besides signal, shape, amplitude and start
+// (docs/input-format.md), shared by the reader and the writer.
+std::vector<std::string> ExcitationKeys(ExcitationKind kind);
+
 struct SimulationSpec {
   std::string name;                       // HDF5 group name
   std::string fit;                        // which fit's state space
@@ -52,6 +63,7 @@ struct SimulationSpec {
   std::string hybrid_method = "auto";
   std::vector<InitialCondition> initial_conditions;
   bool closed_loop = false;               // simulate the plant closed by the deck's fcs
+  std::vector<SimulationInput> inputs;    // pilot and command inputs (closed loop)
 };
 
 // Angular frequencies [rad/time]: `values` as given, or `count` log-spaced from min to max.

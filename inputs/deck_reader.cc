@@ -661,6 +661,94 @@ std::string ReadFitName(const YamlEntry& entry, const std::vector<FitSpec>& fits
   return fit;
 }
 
+}  // namespace
+
+std::vector<std::string> ExcitationKeys(ExcitationKind kind) {
+  switch (kind) {
+    case ExcitationKind::kStep: return {};
+    case ExcitationKind::kPulse:
+    case ExcitationKind::kRamp: return {"duration"};
+    case ExcitationKind::kDoublet:
+    case ExcitationKind::k3211: return {"unit_time"};
+    case ExcitationKind::kSine: return {"frequency", "phase", "duration"};
+    case ExcitationKind::kLinearSweep:
+    case ExcitationKind::kLogSweep: return {"duration", "start_frequency", "end_frequency"};
+    case ExcitationKind::kTable: return {"times", "values"};
+    case ExcitationKind::kOneMinusCosine: return {"gradient_length", "airspeed"};
+  }
+  return {};
+}
+
+namespace {
+
+Excitation ReadExcitation(const YamlEntry& entry) {
+  // The shape decides which keys are allowed: read it before the map's key check.
+  const YAML::Node shape_node = entry.node()["shape"];
+  std::optional<ExcitationKind> kind;
+  if (shape_node && shape_node.IsScalar()) kind = ParseExcitationKind(shape_node.as<std::string>());
+  std::vector<std::string> keys = {"signal", "shape", "amplitude", "start"};
+  if (kind) {
+    for (const std::string& k : ExcitationKeys(*kind)) keys.push_back(k);
+  }
+  const YamlMap map = entry.AsMap(keys);
+  const YamlEntry shape = map.Required("shape");
+  if (!kind) {
+    std::string names;
+    for (const std::string& n : ExcitationKindNames()) names += (names.empty() ? "" : ", ") + n;
+    shape.FailExpected("one of " + names);
+  }
+  Excitation e;
+  e.kind = *kind;
+  if (auto v = map.Optional("amplitude")) e.amplitude = v->AsDouble();
+  if (auto v = map.Optional("start")) e.start_s = v->AsDouble();
+  if (auto v = map.Optional("duration")) e.duration_s = v->AsPositiveDouble();
+  if (e.kind == ExcitationKind::kSine && !map.Has("duration")) {
+    e.duration_s = std::numeric_limits<double>::infinity();
+  }
+  if (auto v = map.Optional("unit_time")) e.unit_time_s = v->AsPositiveDouble();
+  if (auto v = map.Optional("frequency")) e.frequency_hz = v->AsDouble();
+  if (auto v = map.Optional("phase")) e.phase_rad = v->AsDouble();
+  if (auto v = map.Optional("start_frequency")) e.start_frequency_hz = v->AsDouble();
+  if (auto v = map.Optional("end_frequency")) e.end_frequency_hz = v->AsDouble();
+  if (auto v = map.Optional("times")) e.times_s = v->AsDoubles();
+  if (auto v = map.Optional("values")) e.values = v->AsDoubles();
+  if (auto v = map.Optional("gradient_length")) e.gradient_length = v->AsPositiveDouble();
+  if (auto v = map.Optional("airspeed")) e.airspeed = v->AsPositiveDouble();
+  try {
+    ValidateExcitation(e);
+  } catch (const std::invalid_argument& error) {
+    entry.Fail(entry.key() + " (" + ExcitationKindName(e.kind) + "): " + error.what());
+  }
+  return e;
+}
+
+std::vector<SimulationInput> ReadSimulationInputs(const YamlEntry& list, const Deck& deck,
+                                                  bool closed_loop) {
+  if (!closed_loop) {
+    list.Fail(list.key() + " needs a closed loop: inputs drive external inputs of the fcs "
+                           "(the plant's surface inputs take a surface angle and its derivatives)");
+  }
+  const std::vector<std::string>& external = deck.fcs->external_inputs;
+  std::vector<SimulationInput> inputs;
+  for (const YamlEntry& item : list.AsSequence()) {
+    SimulationInput input;
+    const YamlEntry signal = item.AsMap({"signal", "shape", "amplitude", "start", "duration",
+                                         "unit_time", "frequency", "phase", "start_frequency",
+                                         "end_frequency", "times", "values", "gradient_length",
+                                         "airspeed"})
+                                 .Required("signal");
+    input.signal = signal.AsString();
+    if (std::find(external.begin(), external.end(), input.signal) == external.end()) {
+      std::string names;
+      for (const std::string& n : external) names += (names.empty() ? "" : ", ") + n;
+      signal.FailExpected("an external input of the fcs (" + (names.empty() ? "none" : names) + ")");
+    }
+    input.excitation = ReadExcitation(item);
+    inputs.push_back(std::move(input));
+  }
+  return inputs;
+}
+
 SimulationSpec ReadSimulation(const YamlMap& map, const Deck& deck) {
   const std::optional<FlutterSpec>& flutter = deck.flutter;
   SimulationSpec simulation;
@@ -722,6 +810,9 @@ SimulationSpec ReadSimulation(const YamlMap& map, const Deck& deck) {
       closed_loop->Fail(closed_loop->key() + " needs fcs (the flight control system that closes "
                                              "the loop)");
     }
+  }
+  if (std::optional<YamlEntry> inputs = map.Optional("inputs")) {
+    simulation.inputs = ReadSimulationInputs(*inputs, deck, simulation.closed_loop);
   }
   return simulation;
 }
@@ -1545,7 +1636,7 @@ void ReadAnalyses(const YamlMap& map, Deck* deck) {
     const YamlMap simulation =
         item.AsMap({"name", "fit", "velocity", "flutter_fraction", "density", "duration",
                     "output_step", "rtol", "atol", "linear_solver", "hybrid_method",
-                    "initial_conditions", "closed_loop"});
+                    "initial_conditions", "closed_loop", "inputs"});
     deck->simulations.push_back(ReadSimulation(simulation, *deck));
     CheckNewName(simulation.Required("name"), deck->simulations.back().name, names,
                  simulations->key());

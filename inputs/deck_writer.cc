@@ -398,6 +398,31 @@ void WriteClosedLoop(std::ostream& out, const ClosedLoopSpec& spec) {
   }
 }
 
+std::string ExcitationValue(const Excitation& e, const std::string& key) {
+  if (key == "duration") return Number(e.duration_s);
+  if (key == "unit_time") return Number(e.unit_time_s);
+  if (key == "frequency") return Number(e.frequency_hz);
+  if (key == "phase") return Number(e.phase_rad);
+  if (key == "start_frequency") return Number(e.start_frequency_hz);
+  if (key == "end_frequency") return Number(e.end_frequency_hz);
+  if (key == "times") return Numbers(e.times_s, 10);
+  if (key == "values") return Numbers(e.values, 10);
+  if (key == "gradient_length") return Number(e.gradient_length);
+  return Number(e.airspeed);
+}
+
+void WriteSimulationInput(std::ostream& out, const SimulationInput& input) {
+  const Excitation& e = input.excitation;
+  out << "        - {signal: " << Quote(input.signal) << ", shape: "
+      << Quote(ExcitationKindName(e.kind)) << ", amplitude: " << Number(e.amplitude)
+      << ", start: " << Number(e.start_s);
+  for (const std::string& key : ExcitationKeys(e.kind)) {
+    if (key == "duration" && std::isinf(e.duration_s)) continue;   // an endless sine
+    out << ", " << key << ": " << ExcitationValue(e, key);
+  }
+  out << "}\n";
+}
+
 void WriteSimulation(std::ostream& out, const SimulationSpec& simulation, bool has_fcs) {
   out << "    - name: " << Quote(simulation.name) << "\n";
   out << "      fit: " << Quote(simulation.fit) << "\n";
@@ -416,6 +441,8 @@ void WriteSimulation(std::ostream& out, const SimulationSpec& simulation, bool h
   if (has_fcs || simulation.closed_loop) {
     out << "      closed_loop: " << (simulation.closed_loop ? "true" : "false") << "\n";
   }
+  if (!simulation.inputs.empty()) out << "      inputs:\n";
+  for (const SimulationInput& input : simulation.inputs) WriteSimulationInput(out, input);
   if (simulation.initial_conditions.empty()) return;
   out << "      initial_conditions:\n";
   for (const InitialCondition& condition : simulation.initial_conditions) {

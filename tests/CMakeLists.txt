@@ -44,3 +44,14 @@ add_test(NAME outputs_plot_results COMMAND ${ADAM_H5PY_PYTHON}
 set_tests_properties(outputs_write_sample_result PROPERTIES FIXTURES_SETUP outputs_sample)
 set_tests_properties(outputs_read_h5 outputs_plot_results PROPERTIES
                      FIXTURES_REQUIRED outputs_sample)
+
+# A doublet and a chirp of the shipped closed-loop model, written by the job and read back with
+# h5py (tests/outputs/read_pilot_responses.py checks the doublet against superposed steps).
+set(ADAM_FSS_H5 ${CMAKE_CURRENT_BINARY_DIR}/flap_3dof_fss_pilot.h5)
+add_test(NAME tools_run_flap_3dof_fss
+         COMMAND adam run ${PROJECT_SOURCE_DIR}/models/flap_3dof_fss/flap_3dof_fss.yaml
+                 -o ${ADAM_FSS_H5})
+add_test(NAME outputs_read_pilot_responses COMMAND ${ADAM_H5PY_PYTHON}
+         ${CMAKE_CURRENT_SOURCE_DIR}/outputs/read_pilot_responses.py ${ADAM_FSS_H5})
+set_tests_properties(tools_run_flap_3dof_fss PROPERTIES FIXTURES_SETUP flap_3dof_fss_run)
+set_tests_properties(outputs_read_pilot_responses PROPERTIES FIXTURES_REQUIRED flap_3dof_fss_run)

@@ -116,5 +116,30 @@ analyses:
       linear_solver: auto
       initial_conditions:
         - {coordinate: "alpha", displacement: 0.017453292519943295, velocity: 0}
+    # Pilot inputs at 250 m/s on the FCS's external input pilot.cmd (added to the actuator
+    # command, rad): a step, a doublet and a linear chirp. tests/outputs/read_pilot_responses.py
+    # reads them back with h5py and checks that the doublet response is the superposition of
+    # step responses, s(t - t0) - 2 s(t - t0 - u) + s(t - t0 - 2 u).
+    - name: "pilot_step"
+      fit: "roger"
+      velocity: 250
+      duration: 1.0
+      output_step: 0.001
+      inputs:
+        - {signal: pilot.cmd, shape: step, amplitude: 0.01, start: 0.05}
+    - name: "pilot_doublet"
+      fit: "roger"
+      velocity: 250
+      duration: 1.0
+      output_step: 0.001
+      inputs:
+        - {signal: pilot.cmd, shape: doublet, amplitude: 0.01, start: 0.05, unit_time: 0.05}
+    - name: "pilot_chirp"
+      fit: "roger"
+      velocity: 250
+      duration: 2.5
+      output_step: 0.001
+      inputs:
+        - {signal: pilot.cmd, shape: linear_sweep, amplitude: 0.005, start: 0.1, duration: 2, start_frequency: 1, end_frequency: 30}
 outputs:
   hdf5: "flap_3dof_fss.h5"

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "engine/errors.h"
+#include "engine/excitation.h"
 #include "engine/hybrid_simulation.h"
 #include "engine/response_identification.h"
 #include "engine/simulator.h"
@@ -79,15 +80,20 @@ std::vector<std::string> UnitsOf(const std::vector<std::string>& names, const Ae
   return units;
 }
 
-// Passes samples to the HDF5 writer and keeps the last displacement outputs for identifying
-// the response's modes; the window is bounded, so memory stays flat however long the run.
+// Passes samples to the HDF5 writer and keeps the last displacement outputs of the free
+// response (after `free_after_s`, when the command inputs have ended) for identifying its
+// modes; the window is bounded, so memory stays flat however long the run.
+// Fewer free-response samples than this are not worth identifying.
+constexpr int kMinimumFreeSamples = 50;
+
 class IdentificationTee : public OutputSink {
  public:
-  IdentificationTee(OutputSink& file, int num_coordinates)
-      : file_(file), num_coordinates_(num_coordinates) {}
+  IdentificationTee(OutputSink& file, int num_coordinates, double free_after_s)
+      : file_(file), num_coordinates_(num_coordinates), free_after_s_(free_after_s) {}
 
   void Append(double t, const Eigen::VectorXd& x, const Eigen::VectorXd& y) override {
     file_.Append(t, x, y);
+    if (t < free_after_s_) return;
     window_.push_back(y.head(num_coordinates_));
     if (static_cast<int>(window_.size()) > kWindow) window_.pop_front();
   }
@@ -102,6 +108,7 @@ class IdentificationTee : public OutputSink {
   static constexpr int kWindow = 4000;
   OutputSink& file_;
   int num_coordinates_;
+  double free_after_s_;
   std::deque<Eigen::VectorXd> window_;
 };
 
@@ -161,6 +168,11 @@ void ReportResponse(const SimulationSpec& spec, double velocity, std::complex<do
   out << "simulation " << spec.name << ": V = " << velocity << " " << units.velocity() << ", "
       << solver << "\n";
   if (!std::isfinite(predicted.real())) return;
+  if (tee.Samples().rows() < kMinimumFreeSamples) {
+    out << "  (fewer than " << kMinimumFreeSamples
+        << " samples after the inputs end: no free response to identify)\n";
+    return;
+  }
   ModeIdentification found = IdentifyModes(tee.Samples(), spec.output_step);
   const IdentifiedMode* nearest = nullptr;
   double best = std::numeric_limits<double>::infinity();
@@ -189,6 +201,41 @@ HybridMethod ToHybridMethod(const std::string& name) {
   if (name == "exact") return HybridMethod::kExact;
   if (name == "cvode") return HybridMethod::kCvode;
   return HybridMethod::kAuto;
+}
+
+// The simulation's command inputs as u(t) over the named inputs (each input's excitations
+// summed), with the times where u jumps or kinks; a null function when there are none.
+struct CommandInputs {
+  InputFunction function;
+  std::vector<double> breakpoints_s;
+  double end_s = -std::numeric_limits<double>::infinity();   // the inputs are constant after
+};
+CommandInputs MakeCommandInputs(const SimulationSpec& spec,
+                                const std::vector<std::string>& input_names) {
+  CommandInputs inputs;
+  if (spec.inputs.empty()) return inputs;
+  std::vector<std::pair<Eigen::Index, Excitation>> terms;
+  for (const SimulationInput& input : spec.inputs) {
+    const auto it = std::find(input_names.begin(), input_names.end(), input.signal);
+    if (it == input_names.end()) {
+      throw std::invalid_argument("simulation '" + spec.name + "': input '" + input.signal +
+                                  "' is not an input of the simulated loop");
+    }
+    terms.emplace_back(it - input_names.begin(), input.excitation);
+    const std::vector<double> jumps = Discontinuities(input.excitation);
+    inputs.breakpoints_s.insert(inputs.breakpoints_s.end(), jumps.begin(), jumps.end());
+    const Excitation& e = input.excitation;
+    const bool endless = e.kind == ExcitationKind::kSine && std::isinf(e.duration_s);
+    inputs.end_s = std::max(inputs.end_s, endless ? std::numeric_limits<double>::infinity()
+                                                  : jumps.empty() ? e.start_s : jumps.back());
+  }
+  const auto size = static_cast<Eigen::Index>(input_names.size());
+  inputs.function = [terms, size](double t) {
+    Eigen::VectorXd u = Eigen::VectorXd::Zero(size);
+    for (const auto& [index, excitation] : terms) u(index) += Evaluate(excitation, t);
+    return u;
+  };
+  return inputs;
 }
 
 SimulationOptions ToSimulationOptions(const SimulationSpec& spec) {
@@ -232,10 +279,15 @@ void RunSampledSimulation(const Deck& deck, const SimulationSpec& spec, const Jo
   TimeHistoryWriter writer = file.StartTimeHistory(HistoryOf(
       spec, fit.named.name, condition.velocity, condition.density, hybrid.continuous, outputs,
       deck.plant));
-  IdentificationTee tee(writer, deck.plant.structure.num_structural());
+  const CommandInputs inputs = MakeCommandInputs(
+      spec, {hybrid.continuous.input_names.begin() + hybrid.num_held,
+             hybrid.continuous.input_names.end()});
+  IdentificationTee tee(writer, deck.plant.structure.num_structural(), inputs.end_s);
+  SimulationOptions options = ToSimulationOptions(spec);
+  options.input_breakpoints_s = inputs.breakpoints_s;
   HybridStatistics stats =
-      SimulateHybrid(hybrid, InitialState(hybrid.continuous, spec, "plant."), nullptr,
-                     ToSimulationOptions(spec), tee, ToHybridMethod(spec.hybrid_method));
+      SimulateHybrid(hybrid, InitialState(hybrid.continuous, spec, "plant."), inputs.function,
+                     options, tee, ToHybridMethod(spec.hybrid_method));
   stats.cvode.linear_solver = stats.method;
   writer.Finish(stats.cvode);
   ReportResponse(spec, condition.velocity, PredictedEigenvalue(DiscretizeSampledData(hybrid), flutter),
@@ -273,10 +325,13 @@ void RunSimulations(const Deck& deck, const std::vector<JobFit>& fits, const Ana
                                          fit->named.fit, condition);
     TimeHistoryWriter writer = file.StartTimeHistory(HistoryOf(
         spec, fit->named.name, velocity, density, system, system.output_names, deck.plant));
-    IdentificationTee tee(writer, deck.plant.structure.num_structural());
+    const CommandInputs inputs = MakeCommandInputs(spec, system.input_names);
+    IdentificationTee tee(writer, deck.plant.structure.num_structural(), inputs.end_s);
+    SimulationOptions options = ToSimulationOptions(spec);
+    options.input_breakpoints_s = inputs.breakpoints_s;
     const SolverStatistics stats =
-        SimulateLti(system, InitialState(system, spec, spec.closed_loop ? "plant." : ""), nullptr,
-                    ToSimulationOptions(spec), tee);
+        SimulateLti(system, InitialState(system, spec, spec.closed_loop ? "plant." : ""),
+                    inputs.function, options, tee);
     writer.Finish(stats);
     ReportResponse(spec, velocity, PredictedEigenvalue(system, flutter), flutter, tee,
                    DescribeSolver(stats), deck.plant.units, out);
