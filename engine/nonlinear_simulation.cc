@@ -186,6 +186,10 @@ NonlinearElement Deadband(std::string name, double half_width, double slope) {
 }
 
 NonlinearElement Freeplay(std::string name, double gap, double stiffness) {
+  // Checked here too, so that the message uses the freeplay's own words.
+  ThrowIfInvalid(std::isfinite(gap) && gap > 0.0 && std::isfinite(stiffness),
+                 "Freeplay '" + name + "': gap must be > 0 and stiffness finite; found gap = " +
+                     Str(gap) + ", stiffness = " + Str(stiffness));
   return Deadband(std::move(name), gap, stiffness);
 }
 

@@ -225,6 +225,27 @@ TEST(NonlinearSimulator, FreeplayOscillatorSwitchesAtTheClosedFormInstants) {
   EXPECT_NEAR(cycle.level, 0.0, 1e-8);
 }
 
+// Released exactly on the freeplay's upper breakpoint q = g: the piece is the side q moves to
+// (dq/dt = v), and at rest on it the element stays between (the spring force is zero there on
+// both sides, so either choice is the same motion).
+TEST(NonlinearSimulator, StateStartingOnABreakpointTakesTheSideItMovesTo) {
+  const double w = 2 * kPi, gap = 0.1;
+  NonlinearSystem s = WithElements(
+      Linear(Eigen::Matrix2d{{0.0, 1.0}, {0.0, 0.0}}, Eigen::MatrixXd::Zero(2, 0),
+             Eigen::RowVector2d(1.0, 0.0), Eigen::MatrixXd::Zero(1, 0)),
+      {Freeplay("hinge", gap, w * w)});
+  s.Bn(1, 0) = -1.0;
+  s.Cz(0, 0) = 1.0;
+  NonlinearSimulator dut(s, Options(0.1, 0.01));
+  Recording rec;
+  EXPECT_EQ(dut.Run(Eigen::Vector2d(gap, 0.5), nullptr, rec).initial_pieces, std::vector<int>{1});
+  EXPECT_EQ(dut.Run(Eigen::Vector2d(gap, -0.5), nullptr, rec).initial_pieces, std::vector<int>{0});
+  const NonlinearStatistics rest = dut.Run(Eigen::Vector2d(gap, 0.0), nullptr, rec);
+  EXPECT_EQ(rest.initial_pieces, std::vector<int>{0});
+  EXPECT_TRUE(rest.switches.empty());
+  EXPECT_EQ(rec.x.back(), Eigen::Vector2d(gap, 0.0));   // an equilibrium
+}
+
 // ---- A self-excited oscillator held by a saturation, against its exact periodic orbit ---------
 //
 //   q'' + c q' + w^2 q = (F / v0) sat_{v0}(q'):
@@ -548,8 +569,7 @@ TEST(NonlinearElement, BadParametersThrowNamingTheElement) {
             "Deadband 'd': half_width must be > 0 and slope finite; found half_width = 0, "
             "slope = 1");
   EXPECT_EQ(MessageOf<std::invalid_argument>([] { Freeplay("f", -0.1, 2.0); }),
-            "Deadband 'f': half_width must be > 0 and slope finite; found half_width = -0.1, "
-            "slope = 2");
+            "Freeplay 'f': gap must be > 0 and stiffness finite; found gap = -0.1, stiffness = 2");
   EXPECT_EQ(MessageOf<std::invalid_argument>([] { RateLimit("r", 0.0, 5.0); }),
             "RateLimit 'r': max_rate and bandwidth_per_s must be > 0; found max_rate = 0, "
             "bandwidth_per_s = 5");
