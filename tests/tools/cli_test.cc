@@ -161,6 +161,26 @@ TEST_F(CliTest, ShippedDigitalModelConfirmsItsZPlaneFlutterByHybridTimeHistory) 
   EXPECT_NEAR(gain_margin_db, 20.0 * std::log10(multiplier), 0.006) << out;  // 2 printed decimals
 }
 
+// adam verify on TS-HP: four crossings (flutter and divergence of two fits), each simulated at
+// 0.98 and 1.02 of its speed from its own eigenvector; every time history's growth rate must
+// have the predicted sign and lie within 5 % of it (and the frequency within 1 %).
+TEST_F(CliTest, VerifyConfirmsEveryCrossingOfTheHodgesPierceSection) {
+  const std::string deck =
+      std::string(ADAM_SOURCE_DIR) + "/models/hodges_pierce/hodges_pierce.yaml";
+  const CommandResult run = RunAdam("verify '" + deck + "' -o verify.h5", dir_);
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  std::size_t agreements = 0;
+  for (std::size_t at = run.output.find("  agrees"); at != std::string::npos;
+       at = run.output.find("  agrees", at + 1)) {
+    ++agreements;
+  }
+  EXPECT_EQ(agreements, 8u) << run.output;
+  EXPECT_EQ(run.output.find("DISAGREES"), std::string::npos) << run.output;
+  EXPECT_TRUE(fs::exists(dir_ / "verify.h5"));
+  EXPECT_EQ(RunAdam("verify '" + deck + "' --margin 0.7", dir_).exit_code, 2);
+  EXPECT_EQ(RunAdam("run '" + deck + "' --margin 0.02", dir_).exit_code, 2);
+}
+
 TEST_F(CliTest, UsageErrorsExitWithTwo) {
   EXPECT_EQ(RunAdam("", dir_).exit_code, 2);
   const CommandResult unknown = RunAdam("fluter deck.yaml", dir_);

@@ -202,8 +202,8 @@ void RunFrequencyResponses(const Deck& deck, const std::vector<JobFit>& fits,
 }  // namespace
 
 ClosedLoopOutcome RunClosedLoop(const Deck& deck, const std::vector<JobFit>& fits,
-                                const ClosedLoopBuilder& builder, bool report, ResultFile& file,
-                                std::ostream& out) {
+                                const ClosedLoopBuilder& builder, bool report, bool flutter_only,
+                                ResultFile& file, std::ostream& out) {
   const ClosedLoopSpec spec = deck.closed_loop.value_or(ClosedLoopSpec{});
   ClosedLoopOutcome outcome;
   if (fits.empty()) return outcome;
@@ -212,7 +212,7 @@ ClosedLoopOutcome RunClosedLoop(const Deck& deck, const std::vector<JobFit>& fit
                             ? RunSampledFlutter(deck, fits, builder, report, file, out)
                             : RunClosedLoopFlutter(deck, fits, builder, report, file, out);
   }
-  if (!deck.closed_loop) return outcome;
+  if (!deck.closed_loop || flutter_only) return outcome;
   if (deck.flutter) RunGainSweeps(deck, fits, builder, report, file, out);
   RunGainRootLoci(deck, fits, builder, report, file, out);
   if (spec.margins) outcome.margins = RunMargins(deck, fits, builder, report, file, out);

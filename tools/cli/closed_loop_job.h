@@ -20,10 +20,11 @@ struct ClosedLoopOutcome {
   std::optional<MarginSurvey> margins;
 };
 
-// Closed-loop flutter (root locus and p-k), gain sweeps, gain root loci, margins and
-// frequency responses, written to the file; tables to `out` when `report`.
+// Closed-loop flutter (root locus and p-k, or the z-plane root locus of a sampled loop), then,
+// unless `flutter_only`, gain sweeps, gain root loci, margins and frequency responses, written
+// to the file; tables to `out` when `report`.
 ClosedLoopOutcome RunClosedLoop(const Deck& deck, const std::vector<JobFit>& fits,
-                                    const ClosedLoopBuilder& builder, bool report,
-                                    ResultFile& file, std::ostream& out);
+                                const ClosedLoopBuilder& builder, bool report, bool flutter_only,
+                                ResultFile& file, std::ostream& out);
 
 }  // namespace adam::cli

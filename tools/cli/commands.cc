@@ -24,16 +24,23 @@ commands:
   flutter DECK    fits, velocity root locus and p-k; the flutter/divergence table
   simulate DECK   fits and the deck's time histories (flutter first when a simulation's speed
                   is a fraction of the flutter speed)
+  verify DECK     flutter as `flutter` does, then every root-locus (or z-plane) crossing
+                  simulated just below and just above its speed, and the time history's
+                  growth rate and frequency compared with the eigenvalue's: a table, and exit
+                  code 1 if any crossing is not confirmed (--margin F: the fraction, 0.02)
   generate typical-section [options] -o DECK.yaml
                   write a Theodorsen typical-section deck (adam generate --help)
 
-options of run, fit, flutter, simulate:
+options of run, fit, flutter, simulate, verify:
   -o FILE         result file (default: the deck's outputs.hdf5, else <deck stem>.h5)
   --json FILE     also write the crossing table as JSON
   --help          this text
 
 exit codes: 0 success, 1 analysis failure, 2 bad input or usage
 )";
+
+// Simulations at 2 % below and above each crossing speed, as the issue asks of a flutter check.
+constexpr double kDefaultVerifyMargin = 0.02;
 
 std::string JoinCommandLine(const std::string& command, const std::vector<std::string>& args) {
   std::string line = "adam " + command;
@@ -42,7 +49,7 @@ std::string JoinCommandLine(const std::string& command, const std::vector<std::s
 }
 
 int RunDeckCommand(const std::string& command, const std::vector<std::string>& raw) {
-  const ParsedArguments args = ParseArguments(raw, {"-o", "--json"}, {"--help"});
+  const ParsedArguments args = ParseArguments(raw, {"-o", "--json", "--margin"}, {"--help"});
   if (args.has("--help")) {
     std::cout << kUsage;
     return 0;
@@ -52,8 +59,16 @@ int RunDeckCommand(const std::string& command, const std::vector<std::string>& r
                      " arguments");
   }
   JobRequest request;
-  request.flutter = command == "run" || command == "flutter";
+  request.flutter = command == "run" || command == "flutter" || command == "verify";
   request.simulations = command == "run" || command == "simulate";
+  if (command == "verify") {
+    request.verify_margin = args.number("--margin", kDefaultVerifyMargin);
+    if (!(request.verify_margin > 0.0 && request.verify_margin < 0.5)) {
+      throw UsageError("--margin must be in (0, 0.5); found " + std::to_string(request.verify_margin));
+    }
+  } else if (args.has("--margin")) {
+    throw UsageError("--margin is an option of verify only");
+  }
   request.hdf5_path = args.option("-o").value_or("");
   request.json_path = args.option("--json").value_or("");
   request.command_line = JoinCommandLine(command, raw);
@@ -71,7 +86,8 @@ int Dispatch(const std::vector<std::string>& args) {
   const std::string command = args[0];
   const std::vector<std::string> rest(args.begin() + 1, args.end());
   if (command == "generate") return RunGenerate(rest);
-  if (command == "run" || command == "fit" || command == "flutter" || command == "simulate") {
+  if (command == "run" || command == "fit" || command == "flutter" || command == "simulate" ||
+      command == "verify") {
     return RunDeckCommand(command, rest);
   }
   throw UsageError("unknown command '" + command + "'");

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <deque>
 #include <filesystem>
 #include <fstream>
@@ -43,6 +44,25 @@ Eigen::VectorXd InitialState(const StateSpace& system, const SimulationSpec& spe
     set(DerivativeName("q", 1) + ":" + ic.coordinate, ic.velocity);
   }
   return x0;
+}
+
+// The real part of the eigenvector of `a` whose eigenvalue is nearest `s`, its first `head`
+// entries (the continuous states of a sampled loop's frame state) scaled to a largest entry
+// of 0.01: a release that excites that branch alone, so that no faster-growing mode swamps it.
+Eigen::VectorXd AlongBranch(const Eigen::MatrixXd& a, std::complex<double> s, Eigen::Index head,
+                            double period_s = 0.0) {
+  Eigen::EigenSolver<Eigen::MatrixXd> eig(a, true);
+  Eigen::Index best = 0;
+  double best_distance = std::numeric_limits<double>::infinity();
+  for (Eigen::Index i = 0; i < eig.eigenvalues().size(); ++i) {
+    const std::complex<double> value =
+        period_s > 0 ? std::exp(s * period_s) : s;   // a sampled loop's z = e^(s T)
+    const double distance = std::abs(eig.eigenvalues()(i) - value);
+    if (distance < best_distance) best_distance = distance, best = i;
+  }
+  Eigen::VectorXd x = eig.eigenvectors().col(best).head(head).real();
+  if (x.cwiseAbs().maxCoeff() == 0.0) x = eig.eigenvectors().col(best).head(head).imag();
+  return 0.01 * x / x.cwiseAbs().maxCoeff();
 }
 
 LinearSolverKind ToSolverKind(const std::string& name) {
@@ -119,8 +139,9 @@ std::complex<double> PredictedEigenvalue(const StateSpace& system, const Crossin
   Eigen::EigenSolver<Eigen::MatrixXd> eig(system.A, false);
   std::complex<double> best(std::numeric_limits<double>::quiet_NaN(), 0.0);
   double best_score = std::numeric_limits<double>::infinity();
+  const bool divergence = flutter && flutter->kind == Crossing::Kind::kDivergence;
   for (const auto& s : eig.eigenvalues()) {
-    if (s.imag() <= 0) continue;
+    if (divergence ? s.imag() != 0.0 : s.imag() <= 0) continue;
     const double score = flutter ? std::abs(s - flutter->eigenvalue) : -s.real();
     if (score < best_score) best_score = score, best = s;
   }
@@ -134,15 +155,18 @@ std::complex<double> PredictedEigenvalue(const SampledDataSystem& loop, const Cr
   const double T = loop.frame_s;
   std::complex<double> best(std::numeric_limits<double>::quiet_NaN(), 0.0);
   double best_score = std::numeric_limits<double>::infinity();
+  const bool divergence = flutter && flutter->kind == Crossing::Kind::kDivergence;
   for (const auto& z : eig.eigenvalues()) {
-    if (z.imag() < 0 || std::abs(z) == 0.0) continue;
+    if (z.imag() < 0 || std::abs(z) == 0.0 || (divergence && (z.imag() != 0.0 || z.real() < 0))) {
+      continue;
+    }
     std::complex<double> s = std::log(z) / T;
     if (flutter) {
       const double n = std::round((flutter->eigenvalue.imag() - s.imag()) * T / (2.0 * M_PI));
       s += std::complex<double>(0.0, 2.0 * M_PI * n / T);
     }
     const double score = flutter ? std::abs(s - flutter->eigenvalue) : -s.real();
-    if (s.imag() > 0 && score < best_score) best_score = score, best = s;
+    if ((divergence || s.imag() > 0) && score < best_score) best_score = score, best = s;
   }
   return best;
 }
@@ -162,16 +186,26 @@ std::string DescribeSolver(const HybridStatistics& stats) {
   return instants + ", " + DescribeSolver(stats.cvode);
 }
 
-void ReportResponse(const SimulationSpec& spec, double velocity, std::complex<double> predicted,
-                    const Crossing* flutter, const IdentificationTee& tee,
-                    const std::string& solver, const UnitSystem& units, std::ostream& out) {
+// What a time history showed next to what the eigenvalues predicted.
+struct ResponseCheck {
+  std::string name;
+  double velocity = 0.0;
+  std::complex<double> predicted{std::numeric_limits<double>::quiet_NaN(), 0.0};
+  std::optional<std::complex<double>> measured;   // the identified mode nearest the prediction
+};
+
+ResponseCheck ReportResponse(const SimulationSpec& spec, double velocity,
+                             std::complex<double> predicted, const Crossing* flutter,
+                             const IdentificationTee& tee, const std::string& solver,
+                             const UnitSystem& units, std::ostream& out) {
+  ResponseCheck check{spec.name, velocity, predicted, std::nullopt};
   out << "simulation " << spec.name << ": V = " << velocity << " " << units.velocity() << ", "
       << solver << "\n";
-  if (!std::isfinite(predicted.real())) return;
+  if (!std::isfinite(predicted.real())) return check;
   if (tee.Samples().rows() < kMinimumFreeSamples) {
     out << "  (fewer than " << kMinimumFreeSamples
         << " samples after the inputs end: no free response to identify)\n";
-    return;
+    return check;
   }
   ModeIdentification found = IdentifyModes(tee.Samples(), spec.output_step);
   const IdentifiedMode* nearest = nullptr;
@@ -180,15 +214,20 @@ void ReportResponse(const SimulationSpec& spec, double velocity, std::complex<do
     const double d = std::abs(std::complex<double>(m.sigma_per_s, m.omega_rad_s) - predicted);
     if (d < best) best = d, nearest = &m;
   }
-  if (!nearest) return;
+  if (!nearest) return check;
+  check.measured = std::complex<double>(nearest->sigma_per_s, nearest->omega_rad_s);
   const double difference = 100.0 * (nearest->sigma_per_s - predicted.real()) / std::abs(predicted.real());
-  out << std::setprecision(6) << (flutter ? "  flutter-branch eigenvalue" : "  least-damped eigenvalue  ")
+  const char* which = !flutter ? "  least-damped eigenvalue  "
+                      : flutter->kind == Crossing::Kind::kDivergence ? "  divergence root         "
+                                                                      : "  flutter-branch eigenvalue";
+  out << std::setprecision(6) << which
       << " sigma = " << predicted.real()
       << " 1/" << units.time << ", omega = " << predicted.imag() << " " << units.rate() << "\n"
       << "  from the time history     sigma = " << nearest->sigma_per_s << " 1/" << units.time
       << ", omega = " << nearest->omega_rad_s << " " << units.rate() << "  (growth rate "
       << std::showpos << difference << std::noshowpos << " %, "
       << (nearest->sigma_per_s > 0 ? "grows" : "decays") << ")\n";
+  return check;
 }
 
 // Crossings of the plant alone and of the closed loop, and the FCS when the deck has one.
@@ -266,9 +305,11 @@ TimeHistorySpec HistoryOf(const SimulationSpec& spec, const std::string& fit, do
 
 // A closed loop with digital segments, simulated as the sampled-data system it is: the
 // outputs are the continuous part's, then the held digital outputs.
-void RunSampledSimulation(const Deck& deck, const SimulationSpec& spec, const JobFit& fit,
-                          const FlightCondition& condition, const Crossing* flutter,
-                          const ClosedLoopBuilder& builder, ResultFile& file, std::ostream& out) {
+ResponseCheck RunSampledSimulation(const Deck& deck, const SimulationSpec& spec,
+                                   const JobFit& fit, const FlightCondition& condition,
+                                   const Crossing* flutter, bool start_on_branch,
+                                   const ClosedLoopBuilder& builder, ResultFile& file,
+                                   std::ostream& out) {
   const HybridSystem hybrid = builder.BuildHybrid(
       BuildAeroelasticStateSpace(deck.plant.structure, deck.plant.reference, fit.named.fit,
                                  condition),
@@ -285,13 +326,52 @@ void RunSampledSimulation(const Deck& deck, const SimulationSpec& spec, const Jo
   IdentificationTee tee(writer, deck.plant.structure.num_structural(), inputs.end_s);
   SimulationOptions options = ToSimulationOptions(spec);
   options.input_breakpoints_s = inputs.breakpoints_s;
-  HybridStatistics stats =
-      SimulateHybrid(hybrid, InitialState(hybrid.continuous, spec, "plant."), inputs.function,
-                     options, tee, ToHybridMethod(spec.hybrid_method));
+  const SampledDataSystem loop = DiscretizeSampledData(hybrid);
+  const std::complex<double> predicted = PredictedEigenvalue(loop, flutter);
+  const Eigen::VectorXd x0 =
+      start_on_branch
+          ? AlongBranch(loop.system.A, predicted, hybrid.continuous.num_states(), loop.frame_s)
+          : InitialState(hybrid.continuous, spec, "plant.");
+  HybridStatistics stats = SimulateHybrid(hybrid, x0, inputs.function, options, tee,
+                                          ToHybridMethod(spec.hybrid_method));
   stats.cvode.linear_solver = stats.method;
   writer.Finish(stats.cvode);
-  ReportResponse(spec, condition.velocity, PredictedEigenvalue(DiscretizeSampledData(hybrid), flutter),
-                 flutter, tee, DescribeSolver(stats), deck.plant.units, out);
+  return ReportResponse(spec, condition.velocity, predicted, flutter, tee, DescribeSolver(stats),
+                        deck.plant.units, out);
+}
+
+// One simulation at `velocity` with `fit`; `target` the crossing whose branch the time history
+// must show (null: the least-damped mode).
+// With start_on_branch the state starts on the target branch's eigenvector (AlongBranch), not
+// at the spec's initial conditions.
+ResponseCheck RunSimulation(const Deck& deck, const SimulationSpec& spec, const JobFit& fit,
+                            double velocity, const Crossing* target, bool start_on_branch,
+                            const AnalysedLoops& loops, ResultFile& file, std::ostream& out) {
+  const double density = spec.density > 0 ? spec.density : deck.flutter->density;
+  const FlightCondition condition{density, velocity};
+  if (spec.closed_loop && loops.builder->fcs().sampled_data()) {
+    return RunSampledSimulation(deck, spec, fit, condition, target, start_on_branch,
+                                *loops.builder, file, out);
+  }
+  const StateSpace system =
+      spec.closed_loop
+          ? BuildClosedLoop(deck.plant, fit.named.fit, *loops.builder, condition)
+          : BuildAeroelasticStateSpace(deck.plant.structure, deck.plant.reference, fit.named.fit,
+                                       condition);
+  TimeHistoryWriter writer = file.StartTimeHistory(
+      HistoryOf(spec, fit.named.name, velocity, density, system, system.output_names, deck.plant));
+  const CommandInputs inputs = MakeCommandInputs(spec, system.input_names);
+  IdentificationTee tee(writer, deck.plant.structure.num_structural(), inputs.end_s);
+  SimulationOptions options = ToSimulationOptions(spec);
+  options.input_breakpoints_s = inputs.breakpoints_s;
+  const std::complex<double> predicted = PredictedEigenvalue(system, target);
+  const Eigen::VectorXd x0 =
+      start_on_branch ? AlongBranch(system.A, predicted, system.num_states())
+                      : InitialState(system, spec, spec.closed_loop ? "plant." : "");
+  const SolverStatistics stats = SimulateLti(system, x0, inputs.function, options, tee);
+  writer.Finish(stats);
+  return ReportResponse(spec, velocity, predicted, target, tee, DescribeSolver(stats),
+                        deck.plant.units, out);
 }
 
 void RunSimulations(const Deck& deck, const std::vector<JobFit>& fits, const AnalysedLoops& loops,
@@ -312,30 +392,115 @@ void RunSimulations(const Deck& deck, const std::vector<JobFit>& fits, const Ana
       velocity = *spec.flutter_fraction * flutter->speed;
       fit = &FindFit(fits, flutter->fit);
     }
-    const double density = spec.density > 0 ? spec.density : deck.flutter->density;
-    const FlightCondition condition{density, velocity};
-    if (spec.closed_loop && loops.builder->fcs().sampled_data()) {
-      RunSampledSimulation(deck, spec, *fit, condition, flutter, *loops.builder, file, out);
-      continue;
-    }
-    const StateSpace system =
-        spec.closed_loop
-            ? BuildClosedLoop(deck.plant, fit->named.fit, *loops.builder, condition)
-            : BuildAeroelasticStateSpace(deck.plant.structure, deck.plant.reference,
-                                         fit->named.fit, condition);
-    TimeHistoryWriter writer = file.StartTimeHistory(HistoryOf(
-        spec, fit->named.name, velocity, density, system, system.output_names, deck.plant));
-    const CommandInputs inputs = MakeCommandInputs(spec, system.input_names);
-    IdentificationTee tee(writer, deck.plant.structure.num_structural(), inputs.end_s);
-    SimulationOptions options = ToSimulationOptions(spec);
-    options.input_breakpoints_s = inputs.breakpoints_s;
-    const SolverStatistics stats =
-        SimulateLti(system, InitialState(system, spec, spec.closed_loop ? "plant." : ""),
-                    inputs.function, options, tee);
-    writer.Finish(stats);
-    ReportResponse(spec, velocity, PredictedEigenvalue(system, flutter), flutter, tee,
-                   DescribeSolver(stats), deck.plant.units, out);
+    RunSimulation(deck, spec, *fit, velocity, flutter, false, loops, file, out);
   }
+}
+
+std::string Format(const char* format, double value) {
+  char text[64];
+  std::snprintf(text, sizeof(text), format, value);
+  return text;
+}
+
+// adam verify: every root-locus (or z-plane) crossing simulated just below and just above its
+// speed, released along the branch's eigenvector, and the time history's mode nearest the
+// branch's eigenvalue compared with it.
+struct VerificationRow {
+  const Crossing* crossing = nullptr;
+  bool closed_loop = false;
+  ResponseCheck below, above;
+};
+
+// Agreement: the identified growth rate has the predicted sign and lies within
+// kSigmaAgreement of the predicted one (relative, or of the frequency when sigma is nearly
+// zero), and the frequency within kOmegaAgreement.
+constexpr double kSigmaAgreement = 0.05, kOmegaAgreement = 0.01;
+
+bool Agrees(const ResponseCheck& check) {
+  if (!check.measured) return false;
+  const std::complex<double> p = check.predicted, m = *check.measured;
+  const double scale = std::max(std::abs(p.real()), 1e-3 * std::abs(p));
+  return (m.real() > 0) == (p.real() > 0) &&
+         std::abs(m.real() - p.real()) <= kSigmaAgreement * scale &&
+         std::abs(m.imag() - p.imag()) <= kOmegaAgreement * std::max(std::abs(p.imag()), 1.0);
+}
+
+SimulationSpec VerificationSpec(const Deck& deck, const Crossing& c, bool closed_loop,
+                                const std::string& name) {
+  SimulationSpec spec;
+  spec.name = name;
+  spec.fit = c.fit;
+  spec.density = deck.flutter->density;
+  spec.closed_loop = closed_loop;
+  spec.rtol = 1e-9;
+  spec.atol = 1e-12;
+  // 30 cycles of the flutter frequency at 40 samples each. A divergence's real root is slow,
+  // but past the flutter speed a growing flutter mode, excited by round-off alone, would swamp
+  // a long record: a quarter of a time unit at 1000 samples keeps e^(sigma t) 1e-16 below 1e-4
+  // for flutter modes growing at up to 100 per time unit, and still shows the real root's
+  // exponential to the identification's accuracy.
+  const double period = c.frequency_rad_s > 0 ? 2.0 * M_PI / c.frequency_rad_s : 0.0;
+  spec.duration = period > 0 ? 30.0 * period : 0.25;
+  spec.output_step = period > 0 ? period / 40.0 : 2.5e-4;
+  return spec;
+}
+
+std::vector<VerificationRow> Verify(const Deck& deck, const std::vector<JobFit>& fits,
+                                    const AnalysedLoops& loops, double margin, ResultFile& file,
+                                    std::ostream& out) {
+  std::vector<VerificationRow> rows;
+  const auto verify = [&](const std::vector<Crossing>& crossings, bool closed_loop) {
+    for (const Crossing& c : crossings) {
+      if (c.method == "p-k") continue;
+      VerificationRow row{&c, closed_loop, {}, {}};
+      const std::string stem = std::string("verify_") + (closed_loop ? "closed_" : "open_") +
+                               std::to_string(rows.size() + 1);
+      const JobFit& fit = FindFit(fits, c.fit);
+      const SimulationSpec below = VerificationSpec(deck, c, closed_loop, stem + "_below");
+      const SimulationSpec above = VerificationSpec(deck, c, closed_loop, stem + "_above");
+      row.below =
+          RunSimulation(deck, below, fit, (1.0 - margin) * c.speed, &c, true, loops, file, out);
+      row.above =
+          RunSimulation(deck, above, fit, (1.0 + margin) * c.speed, &c, true, loops, file, out);
+      rows.push_back(row);
+    }
+  };
+  if (!deck.fcs) verify(loops.open, false);
+  if (deck.fcs) verify(loops.closed, true);
+  return rows;
+}
+
+std::string FormatVerification(const std::vector<VerificationRow>& rows, double margin,
+                               const UnitSystem& units) {
+  std::ostringstream out;
+  out << "verification by time history: each crossing simulated at " << (1.0 - margin) << " and "
+      << (1.0 + margin) << " x its speed; sigma [1/" << units.time << "], omega ["
+      << units.rate() << "] predicted by the eigenvalues / identified from the time history\n";
+  out << std::left << std::setw(8) << "loop" << std::setw(10) << "fit" << std::setw(12) << "kind"
+      << std::setw(26) << "mode" << std::right << std::setw(12) << ("V [" + units.velocity() + "]")
+      << std::setw(12) << "V sim" << std::setw(24) << "sigma pred / meas" << std::setw(24)
+      << "omega pred / meas" << "  verdict\n";
+  const auto line = [&](const VerificationRow& row, const ResponseCheck& check, bool first) {
+    const Crossing& c = *row.crossing;
+    const std::string measured_sigma =
+        check.measured ? Format("%.5g", check.measured->real()) : std::string("-");
+    const std::string measured_omega =
+        check.measured ? Format("%.5g", check.measured->imag()) : std::string("-");
+    out << std::left << std::setw(8) << (first ? (row.closed_loop ? "closed" : "open") : "")
+        << std::setw(10) << (first ? c.fit : "")
+        << std::setw(12) << (first ? (c.kind == Crossing::Kind::kFlutter ? "flutter" : "divergence") : "")
+        << std::setw(26) << (first ? c.mode : "") << std::right << std::setw(12)
+        << (first ? Format("%.4f", c.speed) : "") << std::setw(12) << Format("%.4f", check.velocity)
+        << std::setw(24) << (Format("%.5g", check.predicted.real()) + " / " + measured_sigma)
+        << std::setw(24) << (Format("%.5g", check.predicted.imag()) + " / " + measured_omega)
+        << "  " << (Agrees(check) ? "agrees" : "DISAGREES") << "\n";
+  };
+  for (const VerificationRow& row : rows) {
+    line(row, row.below, true);
+    line(row, row.above, false);
+  }
+  if (rows.empty()) out << "(no root-locus crossing to verify)\n";
+  return out.str();
 }
 
 std::string ResultPath(const Deck& deck, const JobRequest& request) {
@@ -390,11 +555,17 @@ int RunJob(const Deck& deck, const JobRequest& request, std::ostream& out) {
     builder.emplace(deck.plant.structure, *deck.fcs);
     loops.builder = &*builder;
     if (request.flutter || request.simulations) {
-      closed = RunClosedLoop(deck, fits, *builder, request.flutter, file, out);
+      closed = RunClosedLoop(deck, fits, *builder, request.flutter, request.verify_margin > 0.0,
+                             file, out);
       loops.closed = closed.crossings;
     }
   }
   if (request.simulations) RunSimulations(deck, fits, loops, file, out);
+  std::vector<VerificationRow> verification;
+  if (request.verify_margin > 0.0) {
+    verification = Verify(deck, fits, loops, request.verify_margin, file, out);
+    out << "\n" << FormatVerification(verification, request.verify_margin, deck.plant.units) << "\n";
+  }
 
   const std::string json = request.json_path.empty() ? deck.outputs.json : request.json_path;
   file.Commit();
@@ -409,6 +580,14 @@ int RunJob(const Deck& deck, const JobRequest& request, std::ostream& out) {
     }
   }
   out << "wrote " << path << "\n";
+  const long disagreements = std::count_if(
+      verification.begin(), verification.end(),
+      [](const VerificationRow& r) { return !Agrees(r.below) || !Agrees(r.above); });
+  if (disagreements > 0) {
+    throw NumericalError("verification: " + std::to_string(disagreements) + " of " +
+                         std::to_string(verification.size()) +
+                         " crossings are not confirmed by their time histories (see the table)");
+  }
   return 0;
 }
 

@@ -14,6 +14,10 @@ struct JobRequest {
   std::string hdf5_path;     // result file; empty: the deck's outputs.hdf5 or <deck stem>.h5
   std::string json_path;     // crossing table as JSON; empty: the deck's outputs.json or none
   std::string command_line;  // provenance
+  // adam verify: > 0 simulates each root-locus crossing at (1 -+ verify_margin) x its speed
+  // and compares the time history's mode with the eigenvalue (NumericalError if one disagrees,
+  // after the file is written).
+  double verify_margin = 0.0;
 };
 
 // Returns 0. Throws NumericalError for analysis failures (the result file is then not created).
