@@ -47,6 +47,16 @@ struct SimulationInput {
 // (docs/input-format.md), shared by the reader and the writer.
 std::vector<std::string> ExcitationKeys(ExcitationKind kind);
 
+// A nonlinear element (engine/nonlinear_simulation.h) placed at a loop cut of a closed-loop
+// simulation: the loop is opened at `at` (as for margins) and closed again through it.
+struct ElementSpec {
+  std::string type;        // "rate_limit", "saturation", "deadband", "freeplay"
+  std::string at;          // a loop cut, e.g. "actuator.cmd"
+  double lower = 0.0, upper = 0.0;          // saturation [the signal's unit]
+  double max_rate = 0.0, bandwidth = 0.0;   // rate limit [unit/time], [1/time]
+  double half_width = 0.0, slope = 1.0;     // deadband, freeplay (slope = stiffness)
+};
+
 struct SimulationSpec {
   std::string name;                       // HDF5 group name
   std::string fit;                        // which fit's state space
@@ -64,6 +74,7 @@ struct SimulationSpec {
   std::vector<InitialCondition> initial_conditions;
   bool closed_loop = false;               // simulate the plant closed by the deck's fcs
   std::vector<SimulationInput> inputs;    // pilot and command inputs (closed loop)
+  std::vector<ElementSpec> nonlinear;     // elements at loop cuts (closed loop, analog)
 };
 
 // Angular frequencies [rad/time]: `values` as given, or `count` log-spaced from min to max.

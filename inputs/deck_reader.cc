@@ -749,6 +749,45 @@ std::vector<SimulationInput> ReadSimulationInputs(const YamlEntry& list, const D
   return inputs;
 }
 
+// The keys of each element type besides type and at.
+std::vector<std::string> ElementKeys(const std::string& type) {
+  if (type == "rate_limit") return {"max_rate", "bandwidth"};
+  if (type == "saturation") return {"lower", "upper"};
+  if (type == "deadband") return {"half_width", "slope"};
+  if (type == "freeplay") return {"half_width", "stiffness"};
+  return {};
+}
+
+ElementSpec ReadElement(const YamlEntry& item) {
+  const YAML::Node type_node = item.node()["type"];
+  const std::string type = type_node && type_node.IsScalar() ? type_node.as<std::string>() : "";
+  std::vector<std::string> keys = {"type", "at"};
+  for (const std::string& k : ElementKeys(type)) keys.push_back(k);
+  const YamlMap map = item.AsMap(keys);
+  ElementSpec element;
+  const YamlEntry type_entry = map.Required("type");
+  element.type = type_entry.AsString();
+  CheckOneOf(type_entry, element.type, {"rate_limit", "saturation", "deadband", "freeplay"});
+  element.at = map.Required("at").AsString();
+  const auto positive = [&map](const char* key) { return map.Required(key).AsPositiveDouble(); };
+  if (element.type == "rate_limit") {
+    element.max_rate = positive("max_rate");
+    element.bandwidth = positive("bandwidth");
+  } else if (element.type == "saturation") {
+    element.lower = map.Required("lower").AsDouble();
+    const YamlEntry upper = map.Required("upper");
+    element.upper = upper.AsDouble();
+    if (!(element.upper > element.lower)) {
+      upper.FailExpected("above lower = " + Number(element.lower));
+    }
+  } else {
+    element.half_width = positive("half_width");
+    if (element.type == "freeplay") element.slope = positive("stiffness");
+    if (auto slope = map.Optional("slope")) element.slope = slope->AsPositiveDouble();
+  }
+  return element;
+}
+
 SimulationSpec ReadSimulation(const YamlMap& map, const Deck& deck) {
   const std::optional<FlutterSpec>& flutter = deck.flutter;
   SimulationSpec simulation;
@@ -813,6 +852,14 @@ SimulationSpec ReadSimulation(const YamlMap& map, const Deck& deck) {
   }
   if (std::optional<YamlEntry> inputs = map.Optional("inputs")) {
     simulation.inputs = ReadSimulationInputs(*inputs, deck, simulation.closed_loop);
+  }
+  if (std::optional<YamlEntry> elements = map.Optional("nonlinear")) {
+    if (!simulation.closed_loop) {
+      elements->Fail(elements->key() + " needs a closed loop: elements sit at loop cuts");
+    }
+    for (const YamlEntry& item : elements->AsSequence()) {
+      simulation.nonlinear.push_back(ReadElement(item));
+    }
   }
   return simulation;
 }
@@ -1636,7 +1683,7 @@ void ReadAnalyses(const YamlMap& map, Deck* deck) {
     const YamlMap simulation =
         item.AsMap({"name", "fit", "velocity", "flutter_fraction", "density", "duration",
                     "output_step", "rtol", "atol", "linear_solver", "hybrid_method",
-                    "initial_conditions", "closed_loop", "inputs"});
+                    "initial_conditions", "closed_loop", "inputs", "nonlinear"});
     deck->simulations.push_back(ReadSimulation(simulation, *deck));
     CheckNewName(simulation.Required("name"), deck->simulations.back().name, names,
                  simulations->key());

@@ -441,6 +441,19 @@ void WriteSimulation(std::ostream& out, const SimulationSpec& simulation, bool h
   if (has_fcs || simulation.closed_loop) {
     out << "      closed_loop: " << (simulation.closed_loop ? "true" : "false") << "\n";
   }
+  if (!simulation.nonlinear.empty()) out << "      nonlinear:\n";
+  for (const ElementSpec& e : simulation.nonlinear) {
+    out << "        - {type: " << e.type << ", at: " << Quote(e.at);
+    if (e.type == "rate_limit") {
+      out << ", max_rate: " << Number(e.max_rate) << ", bandwidth: " << Number(e.bandwidth);
+    } else if (e.type == "saturation") {
+      out << ", lower: " << Number(e.lower) << ", upper: " << Number(e.upper);
+    } else {
+      out << ", half_width: " << Number(e.half_width) << ", "
+          << (e.type == "freeplay" ? "stiffness" : "slope") << ": " << Number(e.slope);
+    }
+    out << "}\n";
+  }
   if (!simulation.inputs.empty()) out << "      inputs:\n";
   for (const SimulationInput& input : simulation.inputs) WriteSimulationInput(out, input);
   if (simulation.initial_conditions.empty()) return;

@@ -141,5 +141,28 @@ analyses:
       output_step: 0.001
       inputs:
         - {signal: pilot.cmd, shape: linear_sweep, amplitude: 0.005, start: 0.1, duration: 2, start_frequency: 1, end_frequency: 30}
+    # A rate limit of 0.1 rad/s on the flap-drive command (the loop opened at actuator.cmd and
+    # closed through the limit) at 304.5 m/s, between the open-loop (302.4) and closed-loop
+    # (306.6 m/s) flutter speeds: released from 0.001 rad of pitch the command never reaches the
+    # limit and the loop suppresses flutter; from 0.02 rad it is rate-limited, the loop loses
+    # its effect, and the oscillation grows.
+    - name: "rate_limited_small"
+      fit: "roger"
+      velocity: 304.5
+      duration: 6
+      output_step: 0.001
+      nonlinear:
+        - {type: rate_limit, at: actuator.cmd, max_rate: 0.1, bandwidth: 1000}
+      initial_conditions:
+        - {coordinate: "alpha", displacement: 0.001, velocity: 0}
+    - name: "rate_limited_large"
+      fit: "roger"
+      velocity: 304.5
+      duration: 6
+      output_step: 0.001
+      nonlinear:
+        - {type: rate_limit, at: actuator.cmd, max_rate: 0.1, bandwidth: 1000}
+      initial_conditions:
+        - {coordinate: "alpha", displacement: 0.02, velocity: 0}
 outputs:
   hdf5: "flap_3dof_fss.h5"

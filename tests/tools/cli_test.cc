@@ -120,6 +120,18 @@ TEST_F(CliTest, ShippedFlutterSuppressionModelRunsTheClosedLoopAnalyses) {
                            "gain root locus", "MIL-F-9490D", "PASS", "decays", "grows"}) {
     EXPECT_NE(run.output.find(text), std::string::npos) << text << " missing from\n" << run.output;
   }
+  // The rate-limited loop: linear (no switch) and decaying from a small release, rate-limited
+  // and growing from a large one.
+  const std::size_t small = run.output.find("simulation rate_limited_small");
+  const std::size_t large = run.output.find("simulation rate_limited_large");
+  ASSERT_NE(small, std::string::npos);
+  ASSERT_NE(large, std::string::npos);
+  const std::string small_report = run.output.substr(small, large - small);
+  const std::string large_report = run.output.substr(large, run.output.find("wrote", large) - large);
+  EXPECT_NE(small_report.find(", 0 element switches"), std::string::npos) << small_report;
+  EXPECT_NE(small_report.find("h/b: decaying"), std::string::npos) << small_report;
+  EXPECT_EQ(large_report.find(", 0 element switches"), std::string::npos) << large_report;
+  EXPECT_NE(large_report.find("h/b: growing"), std::string::npos) << large_report;
   EXPECT_TRUE(fs::exists(dir_ / "result.h5"));
   std::ifstream json(dir_ / "table.closed_loop.json");
   std::stringstream text;

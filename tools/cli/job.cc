@@ -13,6 +13,8 @@
 #include "engine/errors.h"
 #include "engine/excitation.h"
 #include "engine/hybrid_simulation.h"
+#include "engine/limit_cycle.h"
+#include "engine/nonlinear_simulation.h"
 #include "engine/response_identification.h"
 #include "engine/simulator.h"
 #include "models/aeroelastic_state_space.h"
@@ -342,6 +344,65 @@ ResponseCheck RunSampledSimulation(const Deck& deck, const SimulationSpec& spec,
 
 // One simulation at `velocity` with `fit`; `target` the crossing whose branch the time history
 // must show (null: the least-damped mode).
+NonlinearElement MakeElement(const ElementSpec& spec) {
+  const std::string name = spec.type + ":" + spec.at;
+  if (spec.type == "rate_limit") return RateLimit(name, spec.max_rate, spec.bandwidth);
+  if (spec.type == "saturation") return Saturation(name, spec.lower, spec.upper);
+  if (spec.type == "freeplay") return Freeplay(name, spec.half_width, spec.slope);
+  return Deadband(name, spec.half_width, spec.slope);
+}
+
+// A closed loop with nonlinear elements: opened at each element's cut and closed through the
+// element (engine/nonlinear_simulation.h), CVODE stopping at every switch. The response is
+// assessed as a limit cycle, a decaying or a growing oscillation of the first coordinate.
+void RunNonlinearSimulation(const Deck& deck, const SimulationSpec& spec, const JobFit& fit,
+                            const FlightCondition& condition, const ClosedLoopBuilder& builder,
+                            ResultFile& file, std::ostream& out) {
+  if (builder.fcs().sampled_data()) {
+    throw std::invalid_argument("simulation '" + spec.name +
+                                "': nonlinear elements in a loop with digital segments are not "
+                                "supported yet");
+  }
+  ClosedLoopOptions open;
+  std::vector<ElementPlacement> placements;
+  for (const ElementSpec& e : spec.nonlinear) {
+    if (std::find(open.open_at.begin(), open.open_at.end(), e.at) != open.open_at.end()) {
+      throw std::invalid_argument("simulation '" + spec.name + "': two elements at '" + e.at +
+                                  "'; one element per loop cut");
+    }
+    open.open_at.push_back(e.at);
+    placements.push_back({MakeElement(e), e.at, e.at});
+  }
+  const StateSpace loop = BuildClosedLoop(deck.plant, fit.named.fit, builder, condition, open);
+  NonlinearSystem closed = PlaceElements(loop, placements);
+  std::vector<std::string> states = loop.state_names, outputs = loop.output_names;
+  for (const NonlinearElement& element : closed.elements) {
+    if (element.is_rate_limit()) states.push_back(element.name + ".state");
+    outputs.push_back(element.name);
+  }
+  StateSpace named = closed.linear;
+  named.state_names = states;
+  TimeHistoryWriter writer = file.StartTimeHistory(
+      HistoryOf(spec, fit.named.name, condition.velocity, condition.density, named, outputs,
+                deck.plant));
+  const CommandInputs inputs = MakeCommandInputs(spec, closed.linear.input_names);
+  IdentificationTee tee(writer, deck.plant.structure.num_structural(), inputs.end_s);
+  SimulationOptions options = ToSimulationOptions(spec);
+  options.input_breakpoints_s = inputs.breakpoints_s;
+  Eigen::VectorXd x0 = Eigen::VectorXd::Zero(closed.num_states());
+  x0.head(loop.num_states()) = InitialState(loop, spec, "plant.");
+  NonlinearSimulator simulator(std::move(closed), options);
+  const NonlinearStatistics stats = simulator.Run(x0, inputs.function, tee);
+  writer.Finish(stats.solver);
+  out << "simulation " << spec.name << ": V = " << condition.velocity << " "
+      << deck.plant.units.velocity() << ", " << DescribeSolver(stats.solver) << ", "
+      << stats.switches.size() << " element switches\n";
+  if (tee.Samples().rows() >= kMinimumFreeSamples) {
+    out << "  " << deck.plant.structure.coordinates.front() << ": "
+        << AssessOscillation(tee.Samples().col(0), spec.output_step).Describe() << "\n";
+  }
+}
+
 // With start_on_branch the state starts on the target branch's eigenvector (AlongBranch), not
 // at the spec's initial conditions.
 ResponseCheck RunSimulation(const Deck& deck, const SimulationSpec& spec, const JobFit& fit,
@@ -349,6 +410,10 @@ ResponseCheck RunSimulation(const Deck& deck, const SimulationSpec& spec, const 
                             const AnalysedLoops& loops, ResultFile& file, std::ostream& out) {
   const double density = spec.density > 0 ? spec.density : deck.flutter->density;
   const FlightCondition condition{density, velocity};
+  if (spec.closed_loop && !spec.nonlinear.empty()) {
+    RunNonlinearSimulation(deck, spec, fit, condition, *loops.builder, file, out);
+    return {spec.name, velocity, {std::numeric_limits<double>::quiet_NaN(), 0.0}, std::nullopt};
+  }
   if (spec.closed_loop && loops.builder->fcs().sampled_data()) {
     return RunSampledSimulation(deck, spec, fit, condition, target, start_on_branch,
                                 *loops.builder, file, out);
