@@ -3,11 +3,9 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <cerrno>
 #include <cmath>
 #include <complex>
 #include <cstdio>
-#include <cstring>
 #include <ctime>
 #include <limits>
 #include <stdexcept>
@@ -25,8 +23,6 @@ namespace {
 constexpr int kMaxChunkRows = 1024;
 constexpr std::size_t kTargetChunkBytes = std::size_t{1} << 20;
 constexpr unsigned kDeflateLevel = 4;
-// A reader following a long run sees data at most this many chunks old.
-constexpr int kFlushEveryChunks = 8;
 constexpr char kNondimensional[] = "1";
 
 using RowMajorMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
@@ -807,41 +803,83 @@ void CheckColumnLabels(const std::string& simulation, const std::string& what,
   }
 }
 
+// Hands everything HDF5 holds for the file (metadata and every open dataset's chunk cache) to
+// the operating system. `id` is any object of the file.
+void FlushFile(hid_t id, const std::string& file) {
+  CheckStatus(H5Fflush(id, H5F_SCOPE_GLOBAL), file, "flush the file");
+}
+
+// The earliest file format, pinned rather than left to the default: it is the one whose file,
+// killed between flushes, still opens without h5clear (result_file.h, "File format").
+Handle EarliestFormatAccess(const std::string& file) {
+  Handle access = Checked(H5Pcreate(H5P_FILE_ACCESS), H5Pclose, file,
+                          "create the file access properties");
+  CheckStatus(H5Pset_libver_bounds(access.get(), H5F_LIBVER_EARLIEST, H5F_LIBVER_V18), file,
+              "select the earliest file format");
+  return access;
+}
+
+constexpr char kStatus[] = "status";
+constexpr char kIncomplete[] = "incomplete";
+constexpr char kComplete[] = "complete";
+
+// Overwrites an existing scalar string attribute.
+void RewriteStringAttribute(const Location& at, const std::string& name,
+                            const std::string& value) {
+  const std::string what = "write attribute " + name + " of " + at.path;
+  Handle attribute = Checked(H5Aopen(at.id, name.c_str(), H5P_DEFAULT), H5Aclose, at.file, what);
+  Handle type = Utf8StringType(at.file);
+  const char* pointer = value.c_str();
+  CheckStatus(H5Awrite(attribute.get(), type.get(), &pointer), at.file, what);
+}
+
+void RewriteIntegerAttribute(const Location& at, const std::string& name, long long value) {
+  const std::string what = "write attribute " + name + " of " + at.path;
+  Handle attribute = Checked(H5Aopen(at.id, name.c_str(), H5P_DEFAULT), H5Aclose, at.file, what);
+  CheckStatus(H5Awrite(attribute.get(), H5T_NATIVE_LLONG, &value), at.file, what);
+}
+
 }  // namespace
 
 // ---- ResultFile ----------------------------------------------------------------------------
 
 struct ResultFile::Impl {
-  std::string path, temporary_path;
+  std::string path;
   UnitSystem units;
   Handle file;
   bool committed = false;
   // Shared with the writers, which may outlive this object.
   std::shared_ptr<int> open_streams = std::make_shared<int>(0);
 
-  Location Root() const { return {file.get(), temporary_path, "/"}; }
+  // Also when the constructor throws after creating the file: a file that is not committed
+  // is deleted (never one this object did not create).
+  ~Impl() {
+    if (file.get() < 0 || committed) return;
+    QuietHdf5 quiet;
+    file.Reset();
+    std::remove(path.c_str());
+  }
+
+  Location Root() const { return {file.get(), path, "/"}; }
 };
 
 ResultFile::ResultFile(const std::string& path, const UnitSystem& units)
     : impl_(std::make_shared<Impl>()) {
   QuietHdf5 quiet;
   impl_->path = path;
-  impl_->temporary_path = path + ".tmp-" + std::to_string(static_cast<long>(getpid()));
   impl_->units = units;
-  impl_->file = Checked(H5Fcreate(impl_->temporary_path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT,
-                                  H5P_DEFAULT),
-                        H5Fclose, impl_->temporary_path, "create the file");
+  // unlink, not remove: a directory of that name stays, and H5Fcreate reports it.
+  unlink(path.c_str());
+  impl_->file = Checked(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT,
+                                  EarliestFormatAccess(path).get()),
+                        H5Fclose, path, "create the file");
+  WriteStringAttribute(impl_->Root(), kStatus, kIncomplete);
+  FlushFile(impl_->file.get(), path);
 }
 
-ResultFile::~ResultFile() {
-  if (impl_->committed) return;
-  QuietHdf5 quiet;
-  impl_->file.Reset();
-  std::remove(impl_->temporary_path.c_str());
-}
+ResultFile::~ResultFile() = default;
 
 const std::string& ResultFile::path() const { return impl_->path; }
-const std::string& ResultFile::temporary_path() const { return impl_->temporary_path; }
 
 void ResultFile::WriteProvenance(const Provenance& provenance) {
   QuietHdf5 quiet;
@@ -872,7 +910,7 @@ void ResultFile::WriteModel(const AeroelasticPlant& plant) {
     return m;
   };
   Handle group = OpenOrCreateGroup(impl_->Root(), "model");
-  const Location at{group.get(), impl_->temporary_path, "/model"};
+  const Location at{group.get(), impl_->path, "/model"};
   WriteStringAttribute(at, "name", plant.name);
   WriteStringAttribute(at, "generalized_units",
                        "M, C, K per unit of the generalized coordinates; generalized force "
@@ -901,9 +939,9 @@ void ResultFile::WriteFit(const std::string& name, const AeroFit& fit, const Aer
   QuietHdf5 quiet;
   CheckGroupName(name, "fit");
   Handle fits = OpenOrCreateGroup(impl_->Root(), "fits");
-  const Location fits_at{fits.get(), impl_->temporary_path, "/fits"};
+  const Location fits_at{fits.get(), impl_->path, "/fits"};
   Handle group = OpenOrCreateGroup(fits_at, name);
-  const Location at{group.get(), impl_->temporary_path, fits_at.Child(name)};
+  const Location at{group.get(), impl_->path, fits_at.Child(name)};
   WriteStringAttribute(at, "kind", FitKindName(fit));
   WriteIntegerAttribute(at, "num_ranges", 1);
   WriteTable(at, table);
@@ -915,9 +953,9 @@ void ResultFile::WritePadeRanges(const std::string& name, const std::vector<Pade
   QuietHdf5 quiet;
   CheckGroupName(name, "fit");
   Handle fits = OpenOrCreateGroup(impl_->Root(), "fits");
-  const Location fits_at{fits.get(), impl_->temporary_path, "/fits"};
+  const Location fits_at{fits.get(), impl_->path, "/fits"};
   Handle group = OpenOrCreateGroup(fits_at, name);
-  const Location at{group.get(), impl_->temporary_path, fits_at.Child(name)};
+  const Location at{group.get(), impl_->path, fits_at.Child(name)};
   WriteStringAttribute(at, "kind", "pade");
   WriteIntegerAttribute(at, "num_ranges", static_cast<long long>(ranges.size()));
   WriteTable(at, table);
@@ -1132,15 +1170,11 @@ void ResultFile::Commit() {
                            " time histor(ies) of " + impl_->path +
                            " still streaming; call TimeHistoryWriter::Finish first");
   }
-  const std::string& temporary = impl_->temporary_path;
-  CheckStatus(H5Fflush(impl_->file.get(), H5F_SCOPE_GLOBAL), temporary, "flush the file");
-  if (!impl_->file.Reset()) ThrowHdf5(temporary, "close the file");
-  if (std::rename(temporary.c_str(), impl_->path.c_str()) != 0) {
-    const std::string reason = std::strerror(errno);
-    std::remove(temporary.c_str());
-    throw std::runtime_error("result file: cannot rename " + temporary + " to " + impl_->path +
-                             ": " + reason);
-  }
+  const std::string& path = impl_->path;
+  FlushFile(impl_->file.get(), path);
+  RewriteStringAttribute(impl_->Root(), kStatus, kComplete);
+  FlushFile(impl_->file.get(), path);
+  if (!impl_->file.Reset()) ThrowHdf5(path, "close the file");
   impl_->committed = true;
 }
 
@@ -1150,14 +1184,25 @@ struct TimeHistoryWriter::Impl {
   std::string file, group_path;
   std::shared_ptr<int> open_streams;
   Handle group, time, states, outputs;
-  hsize_t num_states = 0, num_outputs = 0, chunk_rows = 0;
+  hsize_t num_states = 0, num_outputs = 0, chunk_rows = 0, flush_interval_rows = 0;
   std::vector<double> time_buffer, state_buffer, output_buffer;  // row-major blocks
-  hsize_t buffered = 0, rows_in_file = 0;
-  int chunks_since_flush = 0;
+  hsize_t buffered = 0, rows_in_file = 0, rows_flushed = 0;
   bool finished = false;
 
   ~Impl() {
     if (!finished) --*open_streams;
+  }
+
+  Location at() const { return {group.get(), file, group_path}; }
+
+  bool FlushDue() const { return rows_in_file + buffered - rows_flushed >= flush_interval_rows; }
+
+  // The rows_flushed attribute is written before the flush, so that on disk it always equals
+  // the datasets' length.
+  void Flush() {
+    RewriteIntegerAttribute(at(), "rows_flushed", static_cast<long long>(rows_in_file));
+    FlushFile(group.get(), file);
+    rows_flushed = rows_in_file;
   }
 
   void WriteBuffered() {
@@ -1169,10 +1214,6 @@ struct TimeHistoryWriter::Impl {
                num_outputs, output_buffer.data());
     rows_in_file += buffered;
     buffered = 0;
-    if (++chunks_since_flush >= kFlushEveryChunks) {
-      CheckStatus(H5Fflush(group.get(), H5F_SCOPE_GLOBAL), file, "flush the file");
-      chunks_since_flush = 0;
-    }
   }
 };
 
@@ -1202,9 +1243,11 @@ void TimeHistoryWriter::Append(double t, const Eigen::VectorXd& x, const Eigen::
   std::copy(x.data(), x.data() + x.size(), w.state_buffer.begin() + row * w.num_states);
   std::copy(y.data(), y.data() + y.size(), w.output_buffer.begin() + row * w.num_outputs);
   ++w.buffered;
-  if (w.buffered == w.chunk_rows) {
+  if (w.buffered == w.chunk_rows || w.FlushDue()) {
     QuietHdf5 quiet;
+    const bool flush = w.FlushDue();
     w.WriteBuffered();
+    if (flush) w.Flush();
   }
 }
 
@@ -1215,7 +1258,7 @@ void TimeHistoryWriter::Finish(const SolverStatistics& statistics) {
   }
   QuietHdf5 quiet;
   w.WriteBuffered();
-  const Location at{w.group.get(), w.file, w.group_path};
+  const Location at = w.at();
   WriteIntegerAttribute(at, "solver_steps", statistics.steps);
   WriteIntegerAttribute(at, "solver_rhs_evals", statistics.rhs_evals);
   WriteIntegerAttribute(at, "solver_jac_evals", statistics.jac_evals);
@@ -1225,16 +1268,11 @@ void TimeHistoryWriter::Finish(const SolverStatistics& statistics) {
   WriteIntegerAttribute(at, "solver_nonlinear_convergence_failures",
                         statistics.nonlinear_convergence_failures);
   WriteStringAttribute(at, "linear_solver", statistics.linear_solver);
-  const long long complete = 1;
-  Handle attribute = Checked(H5Aopen(w.group.get(), "complete", H5P_DEFAULT), H5Aclose, w.file,
-                             "open attribute complete of " + w.group_path);
-  CheckStatus(H5Awrite(attribute.get(), H5T_NATIVE_LLONG, &complete), w.file,
-              "write attribute complete of " + w.group_path);
-  attribute.Reset();
+  RewriteIntegerAttribute(at, "complete", 1);
   w.time.Reset();
   w.states.Reset();
   w.outputs.Reset();
-  CheckStatus(H5Fflush(w.group.get(), H5F_SCOPE_GLOBAL), w.file, "flush the file");
+  w.Flush();
   w.group.Reset();
   w.finished = true;
   --*w.open_streams;
@@ -1244,6 +1282,8 @@ long TimeHistoryWriter::rows_written() const {
   return static_cast<long>(impl_->rows_in_file + impl_->buffered);
 }
 
+long TimeHistoryWriter::rows_flushed() const { return static_cast<long>(impl_->rows_flushed); }
+
 int TimeHistoryWriter::chunk_rows() const { return static_cast<int>(impl_->chunk_rows); }
 
 TimeHistoryWriter ResultFile::StartTimeHistory(const TimeHistorySpec& spec) {
@@ -1251,17 +1291,26 @@ TimeHistoryWriter ResultFile::StartTimeHistory(const TimeHistorySpec& spec) {
   CheckGroupName(spec.name, "simulation");
   CheckColumnLabels(spec.name, "state", spec.state_names, spec.state_units);
   CheckColumnLabels(spec.name, "output", spec.output_names, spec.output_units);
+  if (spec.flush_interval_rows <= 0) {
+    throw std::invalid_argument("result file: simulation '" + spec.name +
+                                "': flush_interval_rows must be > 0; found " +
+                                std::to_string(spec.flush_interval_rows));
+  }
   const UnitSystem& units = impl_->units;
   auto w = std::make_unique<TimeHistoryWriter::Impl>();
   w->open_streams = impl_->open_streams;
   ++*w->open_streams;  // from here on ~Impl balances it, also if this function throws
-  w->file = impl_->temporary_path;
+  w->file = impl_->path;
   w->group_path = "/simulations/" + spec.name;
   w->num_states = spec.state_names.size();
   w->num_outputs = spec.output_names.size();
+  w->flush_interval_rows = static_cast<hsize_t>(spec.flush_interval_rows);
   const std::size_t widest = std::max<std::size_t>({w->num_states, w->num_outputs, 1});
-  w->chunk_rows = static_cast<hsize_t>(std::clamp<std::size_t>(
-      kTargetChunkBytes / (sizeof(double) * widest), 1, kMaxChunkRows));
+  // A flush in the middle of a chunk writes it compressed, and the next flush compresses it
+  // again: an interval shorter than a chunk gets chunks of one interval instead.
+  w->chunk_rows = std::min(static_cast<hsize_t>(std::clamp<std::size_t>(
+                               kTargetChunkBytes / (sizeof(double) * widest), 1, kMaxChunkRows)),
+                           w->flush_interval_rows);
   w->time_buffer.resize(w->chunk_rows);
   w->state_buffer.resize(w->chunk_rows * w->num_states);
   w->output_buffer.resize(w->chunk_rows * w->num_outputs);
@@ -1276,6 +1325,8 @@ TimeHistoryWriter ResultFile::StartTimeHistory(const TimeHistorySpec& spec) {
   WriteQuantityAttribute(at, "velocity", spec.velocity, units.velocity());
   WriteQuantityAttribute(at, "density", spec.density, units.density());
   WriteIntegerAttribute(at, "chunk_rows", static_cast<long long>(w->chunk_rows));
+  WriteIntegerAttribute(at, "flush_interval_rows", spec.flush_interval_rows);
+  WriteIntegerAttribute(at, "rows_flushed", 0);
 
   w->time = CreateExtendible(at, "time", 1, true, w->chunk_rows);
   WriteStringAttribute({w->time.get(), w->file, at.Child("time")}, "unit", units.time);
@@ -1294,6 +1345,7 @@ TimeHistoryWriter ResultFile::StartTimeHistory(const TimeHistorySpec& spec) {
     WriteStringsAttribute(dataset, "column_names", table.names);
     WriteStringsAttribute(dataset, "column_units", table.units);
   }
+  FlushFile(w->group.get(), w->file);
   return TimeHistoryWriter(std::move(w));
 }
 

@@ -3,9 +3,26 @@
 // dataset and attribute). Every physical quantity carries a "unit" attribute; strings are
 // variable-length UTF-8, which h5py, MATLAB's h5read and h5dump all read.
 //
-// A failed run must never leave a file that looks complete (docs/STYLE.md, "Errors"): the file
-// is written as "<path>.tmp-<pid>" and renamed to <path> only by Commit(); a ResultFile
-// destroyed without Commit() deletes its temporary.
+// A run ends in one of three ways, and the file says which (docs/hdf5-layout.md, "Status"):
+//   success       Commit() sets the root attribute status = "complete" and closes the file;
+//   failure       an exception unwinds past the ResultFile: its destructor deletes the file, so a
+//                 failed run never leaves a result that looks whole (STYLE.md section 3);
+//   interruption  SIGKILL, SIGINT, the OOM killer, a batch time limit: no code runs at all. The
+//                 file keeps status = "incomplete", opens normally, and holds everything up to
+//                 its last flush (the time histories flush every flush_interval_rows rows).
+// The file is written in place under its final name, not as a temporary renamed on success:
+// a killed run's temporary would be a file nobody looks for, named by a dead pid and never
+// cleaned up. In place, the data of an interrupted run is where the user asked for it, and the
+// status attribute (and each simulation's "complete") says that it is partial. A previous
+// file at <path> is unlinked when the run starts, so a reader that still has it open keeps
+// reading the old file, and HDF5's lock on it does not block the new run.
+//
+// File format: the library's earliest (libver bounds EARLIEST..V18, superblock version 0).
+// That format has no "open for writing" mark, so a file whose writer was killed between two
+// flushes opens with any HDF5 since 1.8, and h5py, exactly as of its last H5Fflush. The 1.10
+// format (low bound V110 or later, or SWMR) marks the file while it is open for writing and,
+// after a kill, refuses to open it until `h5clear -s` removes the mark. A flush hands the data
+// to the operating system: it survives the death of the process, not of the machine (no fsync).
 //
 //   ResultFile file("case.h5", plant.units);
 //   file.WriteProvenance(provenance);
@@ -50,7 +67,11 @@ struct PkCurves {
   Eigen::MatrixXd frequency_hz;           // Im(s) / 2 pi          (modes x velocities)
 };
 
-// What a time history is and how its columns are labelled.
+// Rows between two flushes of a time history: 8 chunks of 1024 rows. Flushing costs about
+// 1 % of the streaming time at this interval (tools/bench/bench_streaming.cc).
+inline constexpr long kDefaultFlushIntervalRows = 8192;
+
+// What a time history is, how its columns are labelled and how often it reaches the disk.
 struct TimeHistorySpec {
   std::string name;                       // group /simulations/<name>
   std::string fit;                        // the fit whose state space was simulated
@@ -58,6 +79,9 @@ struct TimeHistorySpec {
   double density = 0.0;                   // [mass/length^3]
   std::vector<std::string> state_names, state_units;    // n_x each
   std::vector<std::string> output_names, output_units;  // n_y each
+  // A run killed at any instant keeps the rows up to the last multiple of this: it loses fewer
+  // than flush_interval_rows rows. Must be > 0.
+  long flush_interval_rows = kDefaultFlushIntervalRows;
 };
 
 // What a frequency response is, for the attributes of /frequency_responses/<name>.
@@ -74,8 +98,19 @@ struct FrequencyResponseInfo {
 class ResultFile;
 
 // Streams simulation samples into /simulations/<name>: rows are buffered one chunk at a time
-// and appended to extendible, chunked, deflate-compressed datasets, so memory stays flat
-// however long the run. The group's attribute "complete" is 0 until Finish().
+// and appended to extendible, chunked, deflate-compressed datasets, so the writer holds at most
+// one chunk of rows however long the run. Every spec.flush_interval_rows rows it also writes
+// the rows it holds (a partial chunk, when the interval is not a multiple of the chunk: that
+// chunk is compressed again when it fills, so choose a multiple; an interval shorter than the
+// chunk shortens the chunk to it), sets the group's attribute rows_flushed and flushes the
+// whole file: a killed run keeps rows [0, rows_flushed). The group's attribute "complete" is 0
+// until Finish().
+//
+// The interval counts rows, not simulated or wall time. Rows make both what survives a kill and
+// the cost per row deterministic: the same run flushes at the same rows on any machine, and a
+// reader (or a test) knows which rows to expect. A simulated-time interval T is T / output_step
+// rows. A wall-clock interval would bound the computing time lost instead, but what survives
+// would depend on the machine's load; a slow model wanting that bound sets a smaller interval.
 class TimeHistoryWriter : public OutputSink {
  public:
   TimeHistoryWriter(TimeHistoryWriter&&) noexcept;
@@ -90,6 +125,7 @@ class TimeHistoryWriter : public OutputSink {
   void Finish(const SolverStatistics& statistics);
 
   long rows_written() const;   // rows in the file plus those still buffered
+  long rows_flushed() const;   // rows on disk as of the last flush: what a killed run keeps
   int chunk_rows() const;      // rows per HDF5 chunk (and per buffered block)
 
  private:
@@ -101,15 +137,16 @@ class TimeHistoryWriter : public OutputSink {
 
 class ResultFile {
  public:
-  // Creates "<path>.tmp-<pid>" (truncating a stale one). `units` labels every quantity.
+  // Unlinks an existing file at `path`, creates a new one with the root attribute
+  // status = "incomplete" and flushes it, so that from here on `path` is a readable HDF5 file.
+  // `units` labels every quantity.
   ResultFile(const std::string& path, const UnitSystem& units);
   ResultFile(const ResultFile&) = delete;
   ResultFile& operator=(const ResultFile&) = delete;
-  // Without Commit(): closes and deletes the temporary file.
+  // Without Commit(): closes and deletes the file.
   ~ResultFile();
 
   const std::string& path() const;
-  const std::string& temporary_path() const;
 
   // Root attributes adam_version, created (UTC ISO 8601), deck_path, command_line, the unit
   // system; dataset /provenance/deck.
@@ -172,12 +209,16 @@ class ResultFile {
   void WriteFrequencyResponse(const std::string& name, const FrequencyResponse& response,
                               const FrequencyResponseInfo& info);
 
-  // Creates /simulations/<spec.name>. The writer shares the open file; Commit() requires every
-  // writer to have been finished.
+  // Creates /simulations/<spec.name> and flushes the file, so that everything written before
+  // the (long) simulation is on disk when it starts. The writer shares the open file; Commit()
+  // requires every writer to have been finished. Throws std::invalid_argument if
+  // spec.flush_interval_rows <= 0.
   TimeHistoryWriter StartTimeHistory(const TimeHistorySpec& spec);
 
-  // Flushes, closes and renames the temporary to path(). Throws std::logic_error if a time
-  // history is still streaming, std::runtime_error if closing or renaming fails.
+  // Flushes, sets status = "complete" (after the flush, so that a kill in between leaves a file
+  // marked incomplete) and closes the file. Throws std::logic_error if a time history is still
+  // streaming, std::runtime_error if writing or closing fails (the destructor then deletes the
+  // file).
   void Commit();
 
  private:

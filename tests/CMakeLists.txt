@@ -55,3 +55,25 @@ add_test(NAME outputs_read_pilot_responses COMMAND ${ADAM_H5PY_PYTHON}
          ${CMAKE_CURRENT_SOURCE_DIR}/outputs/read_pilot_responses.py ${ADAM_FSS_H5})
 set_tests_properties(tools_run_flap_3dof_fss PROPERTIES FIXTURES_SETUP flap_3dof_fss_run)
 set_tests_properties(outputs_read_pilot_responses PROPERTIES FIXTURES_REQUIRED flap_3dof_fss_run)
+
+# A run killed by SIGKILL while it streams a time history, read back with h5py: a writer
+# executable whose child kills itself (fixture) and tests/outputs/read_interrupted_h5.py. Both
+# take the same row count and flush interval (1500 ends the kept rows inside a 1024-row chunk).
+set(ADAM_INTERRUPTED_H5 ${CMAKE_CURRENT_BINARY_DIR}/outputs_interrupted.h5)
+set(ADAM_INTERRUPTED_ROWS 7000)
+set(ADAM_INTERRUPTED_INTERVAL 1500)
+add_executable(outputs_write_interrupted_result outputs/write_interrupted_result.cc)
+target_link_libraries(outputs_write_interrupted_result PRIVATE adam_outputs)
+add_test(NAME outputs_write_interrupted_result
+         COMMAND outputs_write_interrupted_result ${ADAM_INTERRUPTED_H5} ${ADAM_INTERRUPTED_ROWS}
+                 ${ADAM_INTERRUPTED_INTERVAL})
+add_test(NAME outputs_read_interrupted_h5 COMMAND ${ADAM_H5PY_PYTHON}
+         ${CMAKE_CURRENT_SOURCE_DIR}/outputs/read_interrupted_h5.py ${ADAM_INTERRUPTED_H5}
+         ${ADAM_INTERRUPTED_ROWS} ${ADAM_INTERRUPTED_INTERVAL})
+set_tests_properties(outputs_write_interrupted_result PROPERTIES
+                     FIXTURES_SETUP outputs_interrupted)
+set_tests_properties(outputs_read_interrupted_h5 PROPERTIES FIXTURES_REQUIRED outputs_interrupted)
+
+# tools/CMakeLists.txt links every benchmark to adam_models only; the streaming benchmark
+# writes result files. (This line belongs there, next to the benchmark glob.)
+target_link_libraries(bench_streaming PRIVATE adam_outputs)

@@ -181,8 +181,10 @@ def main(h5_path, json_path):
         check(f["pk/damping_ratio"].shape == (2, 3), "pk damping shape")
 
         # Time history: 3 full chunks and a partial one, read across chunk boundaries.
+        check(f.attrs["status"] == "complete", f"status {f.attrs['status']!r}")
         sim = f["simulations/gust"]
         check(int(sim.attrs["complete"]) == 1, "complete")
+        check(int(sim.attrs["rows_flushed"]) == 3 * 1024 + 5, "rows_flushed")
         check(int(sim.attrs["solver_steps"]) == 1234, "solver_steps")
         rows = 3 * 1024 + 5
         t = sim["time"][()]

@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <complex>
 #include <filesystem>
@@ -14,6 +15,7 @@
 #include <gtest/gtest.h>
 #include <hdf5.h>
 
+#include "tests/outputs/interrupted_run.h"
 #include "tests/outputs/sample_results.h"
 
 namespace adam {
@@ -120,6 +122,12 @@ class Reader {
 
   hid_t OpenDataset(const std::string& name) const { return Open(name); }
 
+  unsigned SuperblockVersion() const {
+    H5F_info2_t info{};
+    EXPECT_GE(H5Fget_info2(file_, &info), 0);
+    return info.super.version;
+  }
+
  private:
   hid_t Open(const std::string& name) const {
     const hid_t dataset = H5Dopen2(file_, name.c_str(), H5P_DEFAULT);
@@ -209,35 +217,58 @@ void ExpectFitAtTable(const Reader& reader, const std::string& group, Evaluate e
   EXPECT_EQ(reader.Unit(group + "/fit_real"), "1");
 }
 
-// ---- temporary-then-rename -----------------------------------------------------------------
+// ---- in place, marked incomplete until Commit ----------------------------------------------
 
-TEST(ResultFile, WritesTemporaryAndRenamesOnCommit) {
+TEST(ResultFile, WritesInPlaceAndCommitMarksTheFileComplete) {
   const std::string path = TestPath("commit");
   ResultFile dut(path, UnitSystem{});
-  EXPECT_EQ(dut.temporary_path(), path + ".tmp-" + std::to_string(getpid()));
-  EXPECT_TRUE(fs::exists(dut.temporary_path()));
-  EXPECT_FALSE(fs::exists(path));
+  EXPECT_TRUE(fs::exists(path));
   dut.WriteProvenance(sample::MakeProvenance());
   dut.Commit();
-  EXPECT_TRUE(fs::exists(path));
-  EXPECT_FALSE(fs::exists(dut.temporary_path()));
-  EXPECT_EQ(Reader(path).StringAttribute("/", "adam_version"), ADAM_VERSION);
+  const std::vector<fs::path> files(fs::directory_iterator(fs::path(path).parent_path()), {});
+  const auto stray = std::count_if(files.begin(), files.end(), [&](const fs::path& f) {
+    return f.string().rfind(path + ".", 0) == 0;  // a temporary next to the file
+  });
+  EXPECT_EQ(stray, 0);
+  const Reader reader(path);
+  EXPECT_EQ(reader.StringAttribute("/", "status"), "complete");
+  EXPECT_EQ(reader.StringAttribute("/", "adam_version"), ADAM_VERSION);
   fs::remove(path);
 }
 
-TEST(ResultFile, RemovesTemporaryWhenDestroyedWithoutCommit) {
+TEST(ResultFile, DeletesTheFileWhenDestroyedWithoutCommit) {
   const std::string path = TestPath("abandoned");
-  std::string temporary;
   {
     ResultFile dut(path, UnitSystem{});
-    temporary = dut.temporary_path();
     dut.WriteModel(sample::MakePlant());
     TimeHistoryWriter history = dut.StartTimeHistory(sample::MakeHistorySpec("run"));
     history.Append(0.0, sample::SampleState(0), sample::SampleOutput(0));
-    EXPECT_TRUE(fs::exists(temporary));
+    EXPECT_TRUE(fs::exists(path));
   }
-  EXPECT_FALSE(fs::exists(temporary));
   EXPECT_FALSE(fs::exists(path));
+}
+
+// The old file is unlinked, not truncated: in-process, HDF5 refuses to truncate a file that is
+// open, as its file lock makes it refuse when another process (h5py, a plot) holds it.
+TEST(ResultFile, ReplacesAPreviousFileThatAReaderStillHasOpen) {
+  const std::string path = TestPath("replaced");
+  Provenance old_run = sample::MakeProvenance();
+  old_run.command_line = "the old run";
+  {
+    ResultFile first(path, UnitSystem{});
+    first.WriteProvenance(old_run);
+    first.Commit();
+  }
+  const Reader old_reader(path);
+  {
+    ResultFile second(path, UnitSystem{});
+    second.WriteProvenance(sample::MakeProvenance());
+    second.Commit();
+  }
+  EXPECT_EQ(old_reader.StringAttribute("/", "command_line"), "the old run");
+  EXPECT_EQ(Reader(path).StringAttribute("/", "command_line"),
+            sample::MakeProvenance().command_line);
+  fs::remove(path);
 }
 
 TEST(ResultFile, FailsToCreateInMissingDirectoryNamingThePath) {
@@ -246,8 +277,8 @@ TEST(ResultFile, FailsToCreateInMissingDirectoryNamingThePath) {
     ResultFile dut(path, UnitSystem{});
     FAIL() << "created " << path;
   } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find(path + ".tmp-"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("cannot create the file"), std::string::npos)
+    EXPECT_NE(std::string(e.what()).find("result file " + path + ": cannot create the file"),
+              std::string::npos)
         << e.what();
   }
 }
@@ -260,6 +291,14 @@ TEST(ResultFile, CommitRefusesWhileHistoryStreams) {
   history.Finish(sample::MakeStatistics());
   dut.Commit();
   EXPECT_TRUE(fs::exists(path));
+  fs::remove(path);
+}
+
+TEST(ResultFile, LeavesADirectoryOfTheSameNameAlone) {
+  const std::string path = TestPath("directory");
+  fs::create_directory(path);
+  EXPECT_THROW(ResultFile(path, UnitSystem{}), std::runtime_error);
+  EXPECT_TRUE(fs::is_directory(path));
   fs::remove(path);
 }
 
@@ -752,6 +791,24 @@ TEST(ResultFile, RejectsInconsistentClosedLoopResultsNamingSizes) {
 
 // ---- streaming -----------------------------------------------------------------------------
 
+// The history `group` holds exactly `rows` rows, bit-identical to the sample rows 0 .. rows-1.
+void ExpectSampleRows(const Reader& reader, const std::string& group, long rows) {
+  const Array time = reader.Doubles(group + "/time");
+  const Array states = reader.Doubles(group + "/states");
+  const Array outputs = reader.Doubles(group + "/outputs");
+  ASSERT_EQ(time.dims, std::vector<hsize_t>{static_cast<hsize_t>(rows)});
+  ASSERT_EQ(states.dims, (std::vector<hsize_t>{static_cast<hsize_t>(rows), 3}));
+  ASSERT_EQ(outputs.dims, (std::vector<hsize_t>{static_cast<hsize_t>(rows), 1}));
+  long mismatches = 0;
+  for (long r = 0; r < rows; ++r) {
+    const Eigen::VectorXd x = sample::SampleState(r);
+    mismatches += time.values[r] != sample::SampleTime(r);
+    for (int i = 0; i < 3; ++i) mismatches += states.values[r * 3 + i] != x(i);
+    mismatches += outputs.values[r] != sample::SampleOutput(r)(0);
+  }
+  EXPECT_EQ(mismatches, 0) << group;
+}
+
 TEST(TimeHistoryWriter, StreamsManyChunksExactlyIntoCompressedChunks) {
   const std::string path = TestPath("stream");
   constexpr long kChunks = 5;
@@ -771,20 +828,7 @@ TEST(TimeHistoryWriter, StreamsManyChunksExactlyIntoCompressedChunks) {
     file.Commit();
   }
   const Reader reader(path);
-  const Array time = reader.Doubles("/simulations/long/time");
-  const Array states = reader.Doubles("/simulations/long/states");
-  const Array outputs = reader.Doubles("/simulations/long/outputs");
-  ASSERT_EQ(time.dims, std::vector<hsize_t>{static_cast<hsize_t>(rows)});
-  ASSERT_EQ(states.dims, (std::vector<hsize_t>{static_cast<hsize_t>(rows), 3}));
-  ASSERT_EQ(outputs.dims, (std::vector<hsize_t>{static_cast<hsize_t>(rows), 1}));
-  long mismatches = 0;
-  for (long r = 0; r < rows; ++r) {
-    const Eigen::VectorXd x = sample::SampleState(r);
-    mismatches += time.values[r] != sample::SampleTime(r);
-    for (int i = 0; i < 3; ++i) mismatches += states.values[r * 3 + i] != x(i);
-    mismatches += outputs.values[r] != sample::SampleOutput(r)(0);
-  }
-  EXPECT_EQ(mismatches, 0);
+  ExpectSampleRows(reader, "/simulations/long", rows);
 
   const hid_t dataset = reader.OpenDataset("/simulations/long/states");
   const hid_t properties = H5Dget_create_plist(dataset);
@@ -839,6 +883,94 @@ TEST(TimeHistoryWriter, RejectsWrongSizesNamingThem) {
   TimeHistorySpec bad = sample::MakeHistorySpec("bad");
   bad.state_units.pop_back();
   EXPECT_THROW(file.StartTimeHistory(bad), std::invalid_argument);
+}
+
+TEST(TimeHistoryWriter, ShortIntervalShortensTheChunkToIt) {
+  ResultFile file(TestPath("short-interval"), UnitSystem{});
+  TimeHistorySpec spec = sample::MakeHistorySpec("run");
+  spec.flush_interval_rows = 100;
+  EXPECT_EQ(file.StartTimeHistory(spec).chunk_rows(), 100);
+}
+
+TEST(TimeHistoryWriter, FlushesOnScheduleAndKeepsEveryRow) {
+  const std::string path = TestPath("flush-schedule");
+  constexpr long kInterval = 1500;  // not a multiple of the 1024-row chunk: partial chunks
+  constexpr long kRows = 4000;
+  {
+    ResultFile file(path, UnitSystem{});
+    TimeHistorySpec spec = sample::MakeHistorySpec("run");
+    spec.flush_interval_rows = kInterval;
+    TimeHistoryWriter dut = file.StartTimeHistory(spec);
+    long off_schedule = 0;
+    for (long r = 0; r < kRows; ++r) {
+      dut.Append(sample::SampleTime(r), sample::SampleState(r), sample::SampleOutput(r));
+      off_schedule += dut.rows_flushed() != (r + 1) / kInterval * kInterval;
+    }
+    EXPECT_EQ(off_schedule, 0);
+    dut.Finish(sample::MakeStatistics());
+    EXPECT_EQ(dut.rows_flushed(), kRows);
+    file.Commit();
+  }
+  const Reader reader(path);
+  ExpectSampleRows(reader, "/simulations/run", kRows);
+  EXPECT_EQ(reader.IntegerAttribute("/simulations/run", "rows_flushed"), kRows);
+  EXPECT_EQ(reader.IntegerAttribute("/simulations/run", "flush_interval_rows"), kInterval);
+  EXPECT_EQ(reader.IntegerAttribute("/simulations/run", "complete"), 1);
+  fs::remove(path);
+}
+
+TEST(TimeHistoryWriter, RejectsNonPositiveFlushIntervalNamingIt) {
+  ResultFile file(TestPath("interval"), UnitSystem{});
+  TimeHistorySpec spec = sample::MakeHistorySpec("run");
+  spec.flush_interval_rows = 0;
+  try {
+    file.StartTimeHistory(spec);
+    FAIL() << "accepted flush_interval_rows = 0";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find(
+                  "simulation 'run': flush_interval_rows must be > 0; found 0"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+// ---- a run killed by SIGKILL ---------------------------------------------------------------
+
+// Kills a child after `rows` rows and checks what the file holds: it opens with a plain
+// H5Fopen (no h5clear), is marked incomplete, and holds exactly the rows up to the last flush.
+void ExpectKilledRunKeepsFlushedRows(const std::string& name, long rows, long interval) {
+  const std::string path = TestPath(name);
+  ASSERT_EQ(sample::RunInterrupted(path, rows, interval), "");
+  const long kept = rows / interval * interval;  // the flushes are at multiples of the interval
+  ASSERT_LT(rows - kept, interval);
+  const std::string group = std::string("/simulations/") + sample::kInterruptedHistory;
+  {
+    const Reader reader(path);
+    EXPECT_EQ(reader.SuperblockVersion(), 0u);
+    EXPECT_EQ(reader.StringAttribute("/", "status"), "incomplete");
+    EXPECT_EQ(reader.IntegerAttribute(group, "complete"), 0);
+    EXPECT_EQ(reader.IntegerAttribute(group, "rows_flushed"), kept);
+    EXPECT_EQ(reader.IntegerAttribute(group, "flush_interval_rows"), interval);
+    ExpectSampleRows(reader, group, kept);
+    // Everything written before the history is there too.
+    EXPECT_EQ(reader.Strings("/model/coordinates"), sample::MakePlant().structure.coordinates);
+    EXPECT_EQ(reader.StringAttribute("/", "command_line"), sample::MakeProvenance().command_line);
+  }
+  fs::remove(path);
+}
+
+TEST(InterruptedRun, KilledFileOpensIncompleteWithEveryRowUpToTheLastFlush) {
+  // 1500 is not a multiple of the 1024-row chunk: the flushed rows end inside a chunk.
+  ExpectKilledRunKeepsFlushedRows("killed", 7000, 1500);
+}
+
+TEST(InterruptedRun, DefaultIntervalLosesLessThanOneInterval) {
+  ExpectKilledRunKeepsFlushedRows("killed-default", 2 * kDefaultFlushIntervalRows + 5000,
+                                  kDefaultFlushIntervalRows);
+}
+
+TEST(InterruptedRun, KillBeforeTheFirstFlushKeepsTheEmptyHistoryAndTheModel) {
+  ExpectKilledRunKeepsFlushedRows("killed-early", 100, kDefaultFlushIntervalRows);
 }
 
 TEST(ResultFile, RejectsInconsistentArguments) {
