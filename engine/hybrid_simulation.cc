@@ -1,3 +1,4 @@
+#include "engine/errors.h"
 #include "engine/hybrid_simulation.h"
 
 #include <algorithm>
@@ -21,18 +22,7 @@ constexpr double kTickRounding = 1e-9;
 // Output offsets inside an interval are rounded to tick * 2^-40 (see the header, kExact).
 constexpr double kOffsetQuantaPerTick = 1099511627776.0;   // 2^40
 
-template <typename T>
-std::string Str(const T& value) {
-  std::ostringstream out;
-  out << value;
-  return out.str();
-}
-
-std::string Size(const Eigen::MatrixXd& m) { return Str(m.rows()) + "x" + Str(m.cols()); }
-
-void Require(bool ok, const std::string& what) {
-  if (!ok) throw std::invalid_argument(what);
-}
+std::string Size(const Eigen::MatrixXd& m) { return ToText(m.rows()) + "x" + ToText(m.cols()); }
 
 // The rates of the parts in whole ticks: part j samples at ticks offset[j] + k period[j] and
 // releases what it computed delay[j] ticks later.
@@ -44,9 +34,9 @@ struct Clocks {
 long long WholeTicks(double value_s, double tick_s, const std::string& what) {
   const double ticks = value_s / tick_s;
   const double whole = std::round(ticks);
-  Require(std::abs(ticks - whole) <= kTickRounding * std::max(1.0, whole),
-          what + " = " + Str(value_s) + " s is not a whole number of base ticks of " +
-              Str(tick_s) + " s");
+  RequireArgument(std::abs(ticks - whole) <= kTickRounding * std::max(1.0, whole),
+          what + " = " + ToText(value_s) + " s is not a whole number of base ticks of " +
+              ToText(tick_s) + " s");
   return static_cast<long long>(whole);
 }
 
@@ -58,22 +48,22 @@ void CheckPart(const DigitalPart& part, const HybridSystem& system) {
     throw std::invalid_argument(where + e.what());
   }
   const StateSpace& plant = system.continuous;
-  Require(part.sample.rows() == part.system.num_inputs() &&
+  RequireArgument(part.sample.rows() == part.system.num_inputs() &&
               part.sample.cols() == plant.num_outputs(),
           where + "sample is " + Size(part.sample) + ", expected " +
-              Str(part.system.num_inputs()) + "x" + Str(plant.num_outputs()) +
+              ToText(part.system.num_inputs()) + "x" + ToText(plant.num_outputs()) +
               " (the part's inputs x the continuous outputs)");
-  Require(part.hold.rows() == system.num_held && part.hold.cols() == part.system.num_outputs(),
-          where + "hold is " + Size(part.hold) + ", expected " + Str(system.num_held) + "x" +
-              Str(part.system.num_outputs()) + " (num_held x the part's outputs)");
-  Require(part.period_s > 0.0 && std::isfinite(part.period_s),
-          where + "period_s must be > 0; found " + Str(part.period_s));
-  Require(part.offset_s >= 0.0 && std::isfinite(part.offset_s),
-          where + "offset_s must be >= 0; found " + Str(part.offset_s));
-  Require(part.computation_delay_s >= 0.0 &&
+  RequireArgument(part.hold.rows() == system.num_held && part.hold.cols() == part.system.num_outputs(),
+          where + "hold is " + Size(part.hold) + ", expected " + ToText(system.num_held) + "x" +
+              ToText(part.system.num_outputs()) + " (num_held x the part's outputs)");
+  RequireArgument(part.period_s > 0.0 && std::isfinite(part.period_s),
+          where + "period_s must be > 0; found " + ToText(part.period_s));
+  RequireArgument(part.offset_s >= 0.0 && std::isfinite(part.offset_s),
+          where + "offset_s must be >= 0; found " + ToText(part.offset_s));
+  RequireArgument(part.computation_delay_s >= 0.0 &&
               part.computation_delay_s <= part.period_s * (1.0 + kTickRounding),
-          where + "computation_delay_s must be in [0, period_s = " + Str(part.period_s) +
-              "]; found " + Str(part.computation_delay_s));
+          where + "computation_delay_s must be in [0, period_s = " + ToText(part.period_s) +
+              "]; found " + ToText(part.computation_delay_s));
 }
 
 bool IsWholeMultiple(double value_s, double tick_s) {
@@ -95,7 +85,7 @@ double CommonTick(const std::vector<DigitalPart>& parts) {
     if (divides) return tick;
   }
   throw std::invalid_argument(
-      "HybridSystem: no base tick of at least 1/" + Str(kMaxTicksPerPeriod) +
+      "HybridSystem: no base tick of at least 1/" + ToText(kMaxTicksPerPeriod) +
       " of the shortest period divides every period, offset and computation delay; set "
       "base_tick_s");
 }
@@ -106,15 +96,15 @@ Clocks CheckedClocks(const HybridSystem& system) {
   } catch (const std::invalid_argument& e) {
     throw std::invalid_argument(std::string("HybridSystem: continuous part: ") + e.what());
   }
-  Require(system.num_held >= 0 && system.num_held <= system.continuous.num_inputs(),
-          "HybridSystem: num_held = " + Str(system.num_held) + ", expected 0.." +
-              Str(system.continuous.num_inputs()) + " (the continuous part's inputs)");
-  Require(!system.digital.empty(),
+  RequireArgument(system.num_held >= 0 && system.num_held <= system.continuous.num_inputs(),
+          "HybridSystem: num_held = " + ToText(system.num_held) + ", expected 0.." +
+              ToText(system.continuous.num_inputs()) + " (the continuous part's inputs)");
+  RequireArgument(!system.digital.empty(),
           "HybridSystem: no digital parts (a purely continuous system is SimulateLti's)");
   for (const DigitalPart& part : system.digital) CheckPart(part, system);
-  Require(system.base_tick_s >= 0.0 && std::isfinite(system.base_tick_s),
+  RequireArgument(system.base_tick_s >= 0.0 && std::isfinite(system.base_tick_s),
           "HybridSystem: base_tick_s must be > 0 (or 0 for the common tick); found " +
-              Str(system.base_tick_s));
+              ToText(system.base_tick_s));
   Clocks clocks;
   clocks.tick_s = system.base_tick_s == 0.0 ? CommonTick(system.digital) : system.base_tick_s;
   for (const DigitalPart& part : system.digital) {
@@ -213,10 +203,10 @@ HybridStatistics SimulateWithCvode(const HybridSystem& system, const Clocks& clo
   const auto external = [&](double t) -> Eigen::VectorXd {
     if (!w) return Eigen::VectorXd::Zero(num_external);
     Eigen::VectorXd value = w(t);
-    Require(value.size() == num_external,
-            "SimulateHybrid: w(t) returned " + Str(value.size()) + " values at t = " + Str(t) +
-                " s, expected " + Str(num_external) + " (the continuous inputs after the " +
-                Str(system.num_held) + " held)");
+    RequireArgument(value.size() == num_external,
+            "SimulateHybrid: w(t) returned " + ToText(value.size()) + " values at t = " + ToText(t) +
+                " s, expected " + ToText(num_external) + " (the continuous inputs after the " +
+                ToText(system.num_held) + " held)");
     return value;
   };
   DigitalControllers controllers(system, clocks);
@@ -298,12 +288,12 @@ class HeldInputPropagator {
 HybridStatistics SimulateExactly(const HybridSystem& system, const Clocks& clocks,
                                  const Eigen::VectorXd& x0, const SimulationOptions& options,
                                  OutputSink& sink) {
-  Require(std::isfinite(options.t_start) && std::isfinite(options.t_final) &&
+  RequireArgument(std::isfinite(options.t_start) && std::isfinite(options.t_final) &&
               options.t_final > options.t_start,
-          "SimulateHybrid: t_final must be > t_start; found t_start = " + Str(options.t_start) +
-              ", t_final = " + Str(options.t_final));
-  Require(options.output_step > 0.0 && std::isfinite(options.output_step),
-          "SimulateHybrid: output_step must be > 0; found " + Str(options.output_step));
+          "SimulateHybrid: t_final must be > t_start; found t_start = " + ToText(options.t_start) +
+              ", t_final = " + ToText(options.t_final));
+  RequireArgument(options.output_step > 0.0 && std::isfinite(options.output_step),
+          "SimulateHybrid: output_step must be > 0; found " + ToText(options.output_step));
   const StateSpace& plant = system.continuous;
   const Eigen::MatrixXd D_held = plant.D.leftCols(system.num_held);
   const double tolerance = TimeTolerance(options);
@@ -538,13 +528,13 @@ HybridStatistics SimulateHybrid(const HybridSystem& system, const Eigen::VectorX
                                 const InputFunction& w, const SimulationOptions& options,
                                 OutputSink& sink, HybridMethod method) {
   const Clocks clocks = CheckedClocks(system);
-  Require(x0.size() == system.continuous.num_states(),
-          "SimulateHybrid: x0 has " + Str(x0.size()) + " entries, the continuous part " +
-              Str(system.continuous.num_states()) + " states");
+  RequireArgument(x0.size() == system.continuous.num_states(),
+          "SimulateHybrid: x0 has " + ToText(x0.size()) + " entries, the continuous part " +
+              ToText(system.continuous.num_states()) + " states");
   if (method == HybridMethod::kAuto) method = w ? HybridMethod::kCvode : HybridMethod::kExact;
   if (method == HybridMethod::kCvode)
     return SimulateWithCvode(system, clocks, x0, w, options, sink);
-  Require(!w,
+  RequireArgument(!w,
           "SimulateHybrid: the exact method propagates w = 0 only; with an input function use "
           "HybridMethod::kCvode (or kAuto)");
   return SimulateExactly(system, clocks, x0, options, sink);
@@ -560,16 +550,16 @@ SampledDataSystem DiscretizeSampledData(const HybridSystem& system,
   }
   std::vector<std::string> names;
   for (const SampledDataCut& cut : cuts) {
-    Require(cut.part >= 0 && cut.part < static_cast<int>(system.digital.size()),
-            "DiscretizeSampledData: cut on part " + Str(cut.part) + ", expected 0.." +
-                Str(system.digital.size() - 1));
+    RequireArgument(cut.part >= 0 && cut.part < static_cast<int>(system.digital.size()),
+            "DiscretizeSampledData: cut on part " + ToText(cut.part) + ", expected 0.." +
+                ToText(system.digital.size() - 1));
     const DigitalPart& part = system.digital[cut.part];
-    Require(cut.output >= 0 && cut.output < part.system.num_outputs(),
-            "DiscretizeSampledData: cut on output " + Str(cut.output) + " of part '" + part.name +
-                "', which has " + Str(part.system.num_outputs()));
-    Require(clocks.period_ticks[cut.part] == frame,
+    RequireArgument(cut.output >= 0 && cut.output < part.system.num_outputs(),
+            "DiscretizeSampledData: cut on output " + ToText(cut.output) + " of part '" + part.name +
+                "', which has " + ToText(part.system.num_outputs()));
+    RequireArgument(clocks.period_ticks[cut.part] == frame,
             "DiscretizeSampledData: part '" + part.name + "' samples " +
-                Str(frame / clocks.period_ticks[cut.part]) +
+                ToText(frame / clocks.period_ticks[cut.part]) +
                 " times per frame; a loop can be opened only at a part that samples once per "
                 "frame (the slowest rate)");
     names.push_back(part.name + "." +

@@ -1,3 +1,4 @@
+#include "engine/errors.h"
 #include "engine/limit_cycle.h"
 
 #include <algorithm>
@@ -13,13 +14,6 @@ constexpr Eigen::Index kMinSamples = 8;
 // The default floor: below this fraction of the record's largest |y| the remaining motion is
 // round-off of a settled state, not an oscillation.
 constexpr double kDefaultFloorFraction = 1e-9;
-
-template <typename T>
-std::string Str(const T& value) {
-  std::ostringstream out;
-  out << value;
-  return out.str();
-}
 
 void ThrowIfInvalid(bool ok, const std::string& what) {
   if (!ok) throw std::invalid_argument("AssessOscillation: " + what);
@@ -69,18 +63,18 @@ std::string OscillationAssessment::Describe() const {
 OscillationAssessment AssessOscillation(const Eigen::VectorXd& samples, double sample_step_s,
                                         const LimitCycleOptions& options) {
   ThrowIfInvalid(std::isfinite(sample_step_s) && sample_step_s > 0.0,
-                 "sample_step_s must be > 0; found " + Str(sample_step_s));
+                 "sample_step_s must be > 0; found " + ToText(sample_step_s));
   ThrowIfInvalid(samples.size() >= kMinSamples,
-                 "needs at least " + Str(kMinSamples) + " samples; found " + Str(samples.size()));
+                 "needs at least " + ToText(kMinSamples) + " samples; found " + ToText(samples.size()));
   ThrowIfInvalid(samples.allFinite(), "the samples contain non-finite values");
   ThrowIfInvalid(options.analysed_fraction > 0.0 && options.analysed_fraction <= 1.0,
-                 "analysed_fraction must be in (0, 1]; found " + Str(options.analysed_fraction));
+                 "analysed_fraction must be in (0, 1]; found " + ToText(options.analysed_fraction));
   ThrowIfInvalid(options.min_cycles >= 2,
-                 "min_cycles must be >= 2; found " + Str(options.min_cycles));
+                 "min_cycles must be >= 2; found " + ToText(options.min_cycles));
   ThrowIfInvalid(options.amplitude_tolerance > 0.0,
-                 "amplitude_tolerance must be > 0; found " + Str(options.amplitude_tolerance));
+                 "amplitude_tolerance must be > 0; found " + ToText(options.amplitude_tolerance));
   ThrowIfInvalid(options.amplitude_floor >= 0.0,
-                 "amplitude_floor must be >= 0; found " + Str(options.amplitude_floor));
+                 "amplitude_floor must be >= 0; found " + ToText(options.amplitude_floor));
 
   const Eigen::Index length = std::max<Eigen::Index>(
       3, static_cast<Eigen::Index>(

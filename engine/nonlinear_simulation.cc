@@ -1,3 +1,4 @@
+#include "engine/errors.h"
 #include "engine/nonlinear_simulation.h"
 
 #include <cmath>
@@ -10,24 +11,13 @@
 namespace adam {
 namespace {
 
-template <typename T>
-std::string Str(const T& value) {
-  std::ostringstream out;
-  out << value;
-  return out.str();
-}
-
-void ThrowIfInvalid(bool ok, const std::string& what) {
-  if (!ok) throw std::invalid_argument(what);
-}
-
-std::string Sizes(const Eigen::MatrixXd& m) { return Str(m.rows()) + "x" + Str(m.cols()); }
+std::string Sizes(const Eigen::MatrixXd& m) { return ToText(m.rows()) + "x" + ToText(m.cols()); }
 
 void CheckSize(const Eigen::MatrixXd& m, Eigen::Index rows, Eigen::Index cols,
                const std::string& name, const std::string& meaning) {
-  ThrowIfInvalid(m.rows() == rows && m.cols() == cols, "NonlinearSystem: " + name + " is " +
-                                                           Sizes(m) + ", expected " + Str(rows) +
-                                                           "x" + Str(cols) + " (" + meaning + ")");
+  RequireArgument(m.rows() == rows && m.cols() == cols, "NonlinearSystem: " + name + " is " +
+                                                           Sizes(m) + ", expected " + ToText(rows) +
+                                                           "x" + ToText(cols) + " (" + meaning + ")");
 }
 
 // Pieces are -1 (below lo), 0 (between), +1 (above hi); in the regime key's base-3 digits
@@ -172,32 +162,32 @@ double PiecewiseLinear::operator()(double w) const {
 }
 
 NonlinearElement Saturation(std::string name, double lower, double upper) {
-  ThrowIfInvalid(std::isfinite(lower) && std::isfinite(upper) && lower < upper,
-                 "Saturation '" + name + "': lower must be < upper; found lower = " + Str(lower) +
-                     ", upper = " + Str(upper));
+  RequireArgument(std::isfinite(lower) && std::isfinite(upper) && lower < upper,
+                 "Saturation '" + name + "': lower must be < upper; found lower = " + ToText(lower) +
+                     ", upper = " + ToText(upper));
   return {std::move(name), {lower, upper, 0.0, 1.0, 0.0, lower}, 0.0};
 }
 
 NonlinearElement Deadband(std::string name, double half_width, double slope) {
-  ThrowIfInvalid(std::isfinite(half_width) && half_width > 0.0 && std::isfinite(slope),
+  RequireArgument(std::isfinite(half_width) && half_width > 0.0 && std::isfinite(slope),
                  "Deadband '" + name + "': half_width must be > 0 and slope finite; found " +
-                     "half_width = " + Str(half_width) + ", slope = " + Str(slope));
+                     "half_width = " + ToText(half_width) + ", slope = " + ToText(slope));
   return {std::move(name), {-half_width, half_width, slope, 0.0, slope, 0.0}, 0.0};
 }
 
 NonlinearElement Freeplay(std::string name, double gap, double stiffness) {
   // Checked here too, so that the message uses the freeplay's own words.
-  ThrowIfInvalid(std::isfinite(gap) && gap > 0.0 && std::isfinite(stiffness),
+  RequireArgument(std::isfinite(gap) && gap > 0.0 && std::isfinite(stiffness),
                  "Freeplay '" + name + "': gap must be > 0 and stiffness finite; found gap = " +
-                     Str(gap) + ", stiffness = " + Str(stiffness));
+                     ToText(gap) + ", stiffness = " + ToText(stiffness));
   return Deadband(std::move(name), gap, stiffness);
 }
 
 NonlinearElement RateLimit(std::string name, double max_rate, double bandwidth_per_s) {
-  ThrowIfInvalid(std::isfinite(max_rate) && max_rate > 0.0 && std::isfinite(bandwidth_per_s) &&
+  RequireArgument(std::isfinite(max_rate) && max_rate > 0.0 && std::isfinite(bandwidth_per_s) &&
                      bandwidth_per_s > 0.0,
                  "RateLimit '" + name + "': max_rate and bandwidth_per_s must be > 0; found " +
-                     "max_rate = " + Str(max_rate) + ", bandwidth_per_s = " + Str(bandwidth_per_s));
+                     "max_rate = " + ToText(max_rate) + ", bandwidth_per_s = " + ToText(bandwidth_per_s));
   NonlinearElement element = Saturation(std::move(name), -max_rate, max_rate);
   element.rate_bandwidth_per_s = bandwidth_per_s;
   return element;
@@ -219,12 +209,12 @@ void NonlinearSystem::CheckConsistent() const {
   CheckSize(Dz, ne, nu, "Dz", "elements x inputs");
   for (const NonlinearElement& e : elements) {
     const PiecewiseLinear& p = e.shape;
-    ThrowIfInvalid(std::isfinite(p.lower_breakpoint) && std::isfinite(p.upper_breakpoint) &&
+    RequireArgument(std::isfinite(p.lower_breakpoint) && std::isfinite(p.upper_breakpoint) &&
                        p.lower_breakpoint < p.upper_breakpoint,
                    "NonlinearSystem: element '" + e.name +
                        "' breakpoints must be finite with lower < upper; found " +
-                       Str(p.lower_breakpoint) + ", " + Str(p.upper_breakpoint));
-    ThrowIfInvalid(std::isfinite(p.slope_below) && std::isfinite(p.slope_between) &&
+                       ToText(p.lower_breakpoint) + ", " + ToText(p.upper_breakpoint));
+    RequireArgument(std::isfinite(p.slope_below) && std::isfinite(p.slope_between) &&
                        std::isfinite(p.slope_above) && std::isfinite(p.value_at_lower) &&
                        std::isfinite(e.rate_bandwidth_per_s) && e.rate_bandwidth_per_s >= 0.0,
                    "NonlinearSystem: element '" + e.name +
@@ -257,7 +247,7 @@ NonlinearSystem PlaceElements(const StateSpace& system,
     z_rows.push_back(IndexOf(system.output_names, p.input, element + " input (an output)"));
     const Eigen::Index column =
         IndexOf(system.input_names, p.output, element + " output (an input)");
-    ThrowIfInvalid(!driven[static_cast<std::size_t>(column)],
+    RequireArgument(!driven[static_cast<std::size_t>(column)],
                    "PlaceElements: input '" + p.output + "' is driven by two elements");
     driven[static_cast<std::size_t>(column)] = true;
     n_columns.push_back(column);
@@ -281,7 +271,7 @@ NonlinearSystem PlaceElements(const StateSpace& system,
   result.Dz = system.D(z_rows, u_columns);
   for (Eigen::Index i = 0; i < ne; ++i) {
     const ElementPlacement& p = placements[static_cast<std::size_t>(i)];
-    ThrowIfInvalid(system.D(z_rows[i], n_columns).isZero(0.0),
+    RequireArgument(system.D(z_rows[i], n_columns).isZero(0.0),
                    "PlaceElements: element '" + p.element.name + "' input '" + p.input +
                        "' depends directly (D) on an element output: an algebraic loop; "
                        "put a state (e.g. an actuator lag) between them");
@@ -314,8 +304,8 @@ Eigen::VectorXd NonlinearSimulator::Impl::Input(double t) const {
   const Eigen::Index m = loop.B.cols();
   if (!*input) return Eigen::VectorXd::Zero(m);
   Eigen::VectorXd u = (*input)(t);
-  ThrowIfInvalid(u.size() == m, "NonlinearSimulator: input function returned " + Str(u.size()) +
-                                    " values at t = " + Str(t) + " s, expected " + Str(m) +
+  RequireArgument(u.size() == m, "NonlinearSimulator: input function returned " + ToText(u.size()) +
+                                    " values at t = " + ToText(t) + " s, expected " + ToText(m) +
                                     " (the system's inputs)");
   return u;
 }
@@ -349,9 +339,9 @@ RootEvent NonlinearSimulator::Impl::MakeRootEvent() {
     const NonlinearElement& e = system.elements[i];
     const std::string what = e.is_rate_limit() ? "rate" : "input";
     roots.names.push_back(e.name + " " + what + " at lower breakpoint " +
-                          Str(e.shape.lower_breakpoint));
+                          ToText(e.shape.lower_breakpoint));
     roots.names.push_back(e.name + " " + what + " at upper breakpoint " +
-                          Str(e.shape.upper_breakpoint));
+                          ToText(e.shape.upper_breakpoint));
   }
   roots.functions = [this](double t, const Eigen::VectorXd& X, Eigen::VectorXd& g) {
     const Eigen::VectorXd w = ElementInputs(t, X);
@@ -373,10 +363,10 @@ RootEvent NonlinearSimulator::Impl::MakeRootEvent() {
 NonlinearSimulator::NonlinearSimulator(NonlinearSystem system, SimulationOptions options)
     : impl_(std::make_unique<Impl>()) {
   system.CheckConsistent();
-  ThrowIfInvalid(system.num_elements() <= kMaxNonlinearElements,
-                 "NonlinearSimulator: " + Str(system.num_elements()) + " elements, at most " +
-                     Str(kMaxNonlinearElements));
-  ThrowIfInvalid(system.num_states() > 0,
+  RequireArgument(system.num_elements() <= kMaxNonlinearElements,
+                 "NonlinearSimulator: " + ToText(system.num_elements()) + " elements, at most " +
+                     ToText(kMaxNonlinearElements));
+  RequireArgument(system.num_states() > 0,
                  "NonlinearSimulator: no states (neither the linear part nor a rate limit)");
   impl_->system = std::move(system);
   impl_->loop = BuildElementLoop(impl_->system);
@@ -398,11 +388,11 @@ const NonlinearSystem& NonlinearSimulator::system() const { return impl_->system
 
 NonlinearStatistics NonlinearSimulator::Run(const Eigen::VectorXd& x0, const InputFunction& input,
                                             OutputSink& sink) {
-  ThrowIfInvalid(x0.size() == impl_->system.num_states(),
-                 "NonlinearSimulator: x0 has " + Str(x0.size()) + " entries, expected " +
-                     Str(impl_->system.num_states()) + " (" +
-                     Str(impl_->system.linear.num_states()) + " states and " +
-                     Str(impl_->system.num_rate_limits()) + " rate-limit states)");
+  RequireArgument(x0.size() == impl_->system.num_states(),
+                 "NonlinearSimulator: x0 has " + ToText(x0.size()) + " entries, expected " +
+                     ToText(impl_->system.num_states()) + " (" +
+                     ToText(impl_->system.linear.num_states()) + " states and " +
+                     ToText(impl_->system.num_rate_limits()) + " rate-limit states)");
   NonlinearStatistics stats;
   impl_->input = &input;
   impl_->stats = &stats;

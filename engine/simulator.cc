@@ -111,13 +111,6 @@ void ThrowIfInvalid(bool ok, const std::string& what) {
   if (!ok) throw std::invalid_argument("Simulator: " + what);
 }
 
-template <typename T>
-std::string Str(const T& value) {
-  std::ostringstream out;
-  out << value;
-  return out.str();
-}
-
 // ---- Modal decomposition ----------------------------------------------------------------------
 //
 // With A = V Lambda V^-1 (eigenvalues ordered: r real ones, then one representative lambda_j
@@ -470,8 +463,8 @@ class Integration {
     if (!input_) return Eigen::VectorXd::Zero(m);
     Eigen::VectorXd u = input_(t);
     if (u.size() != m)
-      throw std::invalid_argument("Simulator: input function returned " + Str(u.size()) +
-                                  " values at t = " + Str(t) + " s, expected " + Str(m) +
+      throw std::invalid_argument("Simulator: input function returned " + ToText(u.size()) +
+                                  " values at t = " + ToText(t) + " s, expected " + ToText(m) +
                                   " (the system's inputs)");
     return u;
   }
@@ -594,8 +587,8 @@ class Integration {
       const Eigen::Index count = static_cast<Eigen::Index>(self->roots_found_.size());
       if (self->root_values_.size() != count)
         throw std::invalid_argument("Simulator: root functions returned " +
-                                    Str(self->root_values_.size()) + " values at t = " + Str(t) +
-                                    " s, expected " + Str(count) + " (one per name)");
+                                    ToText(self->root_values_.size()) + " values at t = " + ToText(t) +
+                                    " s, expected " + ToText(count) + " (one per name)");
       Eigen::Map<Eigen::VectorXd>(gout, count) = self->root_values_;
       return 0;
     } catch (...) {
@@ -712,21 +705,21 @@ const Dynamics& Simulator::Impl::RegimeDynamics(long regime) {
   AffineSystem affine = roots->regime_system(regime);
   const StateSpace& s = affine.system;
   const StateSpace& b = base.system;
-  const std::string which = "regime " + Str(regime) + " system";
+  const std::string which = "regime " + ToText(regime) + " system";
   s.CheckConsistent();
   ThrowIfInvalid(s.num_states() == b.num_states() && s.num_inputs() == b.num_inputs() &&
                      s.num_outputs() == b.num_outputs(),
-                 which + " has " + Str(s.num_states()) + " states, " + Str(s.num_inputs()) +
-                     " inputs, " + Str(s.num_outputs()) + " outputs; expected the constructor's " +
-                     Str(b.num_states()) + ", " + Str(b.num_inputs()) + ", " +
-                     Str(b.num_outputs()));
+                 which + " has " + ToText(s.num_states()) + " states, " + ToText(s.num_inputs()) +
+                     " inputs, " + ToText(s.num_outputs()) + " outputs; expected the constructor's " +
+                     ToText(b.num_states()) + ", " + ToText(b.num_inputs()) + ", " +
+                     ToText(b.num_outputs()));
   ThrowIfInvalid(affine.state_offset.size() == 0 || affine.state_offset.size() == s.num_states(),
-                 which + " state_offset has " + Str(affine.state_offset.size()) +
-                     " entries, expected 0 or " + Str(s.num_states()));
+                 which + " state_offset has " + ToText(affine.state_offset.size()) +
+                     " entries, expected 0 or " + ToText(s.num_states()));
   ThrowIfInvalid(
       affine.output_offset.size() == 0 || affine.output_offset.size() == s.num_outputs(),
-      which + " output_offset has " + Str(affine.output_offset.size()) +
-          " entries, expected 0 or " + Str(s.num_outputs()));
+      which + " output_offset has " + ToText(affine.output_offset.size()) +
+          " entries, expected 0 or " + ToText(s.num_outputs()));
   Dynamics& d = regimes[regime];
   d.system = std::move(affine.system);
   d.state_offset = std::move(affine.state_offset);
@@ -885,8 +878,8 @@ class Simulator::Impl::Runner {
 SolverStatistics Simulator::Impl::Run(const Eigen::VectorXd& x0, const InputFunction& input,
                                       OutputSink& sink) {
   ThrowIfInvalid(x0.size() == base.system.num_states(),
-                 "x0 has " + Str(x0.size()) + " entries, the system " +
-                     Str(base.system.num_states()) + " states");
+                 "x0 has " + ToText(x0.size()) + " entries, the system " +
+                     ToText(base.system.num_states()) + " states");
   return Runner(*this, x0, input, sink).Run();
 }
 
@@ -899,14 +892,14 @@ Simulator::Simulator(StateSpace system, SimulationOptions options)
                  "the system matrices contain non-finite entries");
   const SimulationOptions& o = options;
   ThrowIfInvalid(std::isfinite(o.t_start) && std::isfinite(o.t_final) && o.t_final > o.t_start,
-                 "t_final must be > t_start; found t_start = " + Str(o.t_start) +
-                     ", t_final = " + Str(o.t_final));
+                 "t_final must be > t_start; found t_start = " + ToText(o.t_start) +
+                     ", t_final = " + ToText(o.t_final));
   ThrowIfInvalid(o.output_step > 0.0 && std::isfinite(o.output_step),
-                 "output_step must be > 0; found " + Str(o.output_step));
+                 "output_step must be > 0; found " + ToText(o.output_step));
   ThrowIfInvalid(o.rtol > 0.0 && o.atol >= 0.0,
-                 "rtol must be > 0 and atol >= 0; found rtol = " + Str(o.rtol) +
-                     ", atol = " + Str(o.atol));
-  ThrowIfInvalid(o.max_steps > 0, "max_steps must be > 0; found " + Str(o.max_steps));
+                 "rtol must be > 0 and atol >= 0; found rtol = " + ToText(o.rtol) +
+                     ", atol = " + ToText(o.atol));
+  ThrowIfInvalid(o.max_steps > 0, "max_steps must be > 0; found " + ToText(o.max_steps));
   impl_->base.system = std::move(system);
   impl_->options = options;
   impl_->time_tolerance =
@@ -916,7 +909,7 @@ Simulator::Simulator(StateSpace system, SimulationOptions options)
   const SimulationOptions& checked = impl_->options;
   const double span = checked.t_final - checked.t_start;
   for (const double t : checked.input_breakpoints_s) {
-    ThrowIfInvalid(std::isfinite(t), "input breakpoint must be finite; found " + Str(t));
+    ThrowIfInvalid(std::isfinite(t), "input breakpoint must be finite; found " + ToText(t));
     if (t <= checked.t_start || t >= checked.t_final) continue;
     AddPeriodicEvent({t, span, [](double, Eigen::VectorXd&) {}});   // once: t + span > t_final
   }
@@ -928,9 +921,9 @@ Simulator& Simulator::operator=(Simulator&&) noexcept = default;
 
 void Simulator::AddPeriodicEvent(PeriodicEvent event) {
   ThrowIfInvalid(event.period_s > 0.0 && std::isfinite(event.period_s),
-                 "periodic event period_s must be > 0; found " + Str(event.period_s));
+                 "periodic event period_s must be > 0; found " + ToText(event.period_s));
   ThrowIfInvalid(std::isfinite(event.offset_s) && event.offset_s >= 0.0,
-                 "periodic event offset_s must be >= 0; found " + Str(event.offset_s));
+                 "periodic event offset_s must be >= 0; found " + ToText(event.offset_s));
   ThrowIfInvalid(static_cast<bool>(event.update), "periodic event has no update function");
   impl_->events.push_back(std::move(event));
 }

@@ -73,7 +73,3 @@ add_test(NAME outputs_read_interrupted_h5 COMMAND ${ADAM_H5PY_PYTHON}
 set_tests_properties(outputs_write_interrupted_result PROPERTIES
                      FIXTURES_SETUP outputs_interrupted)
 set_tests_properties(outputs_read_interrupted_h5 PROPERTIES FIXTURES_REQUIRED outputs_interrupted)
-
-# tools/CMakeLists.txt links every benchmark to adam_models only; the streaming benchmark
-# writes result files. (This line belongs there, next to the benchmark glob.)
-target_link_libraries(bench_streaming PRIVATE adam_outputs)

@@ -13,3 +13,5 @@ foreach(bench_source ${ADAM_BENCHMARKS})
   add_executable(${bench_name} ${bench_source})
   target_link_libraries(${bench_name} PRIVATE adam_models)
 endforeach()
+# The streaming benchmark writes result files.
+target_link_libraries(bench_streaming PRIVATE adam_outputs)
