@@ -1,4 +1,5 @@
 #include "engine/hybrid_simulation.h"
+#include "tests/engine/recording_sink.h"
 
 #include <gtest/gtest.h>
 
@@ -22,15 +23,7 @@ constexpr double kIntervalErrorFactor = 2.0;
 // instants; round-off relative to max |x|.
 constexpr double kRoundOff = 1e-12;
 
-struct Recording : OutputSink {
-  std::vector<double> t;
-  std::vector<Eigen::VectorXd> x, y;
-  void Append(double time, const Eigen::VectorXd& state, const Eigen::VectorXd& output) override {
-    t.push_back(time);
-    x.push_back(state);
-    y.push_back(output);
-  }
-};
+using test_support::Recording;
 
 double CvodeTolerance(const SimulationOptions& options, double max_state,
                       std::size_t num_intervals) {

@@ -12,6 +12,7 @@
 
 #include "engine/errors.h"
 #include "engine/limit_cycle.h"
+#include "tests/engine/recording_sink.h"
 #include "tests/error_message.h"
 
 namespace adam {
@@ -29,20 +30,7 @@ constexpr double kGlobalErrorFactor = 20.0;
 // CVODE's root tolerance 100 eps (|t| + |h|), with h at most the run's span.
 double RootTolerance(double t, double span) { return 100.0 * kEps * (std::abs(t) + span); }
 
-struct Recording : OutputSink {
-  std::vector<double> t;
-  std::vector<Eigen::VectorXd> x, y;
-  void Append(double time, const Eigen::VectorXd& state, const Eigen::VectorXd& output) override {
-    t.push_back(time);
-    x.push_back(state);
-    y.push_back(output);
-  }
-  Eigen::VectorXd Column(const std::vector<Eigen::VectorXd>& of, Eigen::Index i) const {
-    Eigen::VectorXd column(static_cast<Eigen::Index>(of.size()));
-    for (std::size_t k = 0; k < of.size(); ++k) column[static_cast<Eigen::Index>(k)] = of[k][i];
-    return column;
-  }
-};
+using test_support::Recording;
 
 // A NonlinearSystem with the given linear part and zero element matrices of the right sizes.
 NonlinearSystem WithElements(StateSpace linear, std::vector<NonlinearElement> elements) {

@@ -12,6 +12,7 @@
 
 #include "engine/discretize.h"
 #include "engine/errors.h"
+#include "tests/engine/recording_sink.h"
 #include "tests/error_message.h"
 
 namespace adam {
@@ -27,15 +28,7 @@ constexpr double kPi = 3.14159265358979323846;
 // rtol does, so that the bound is not merely loose.
 constexpr double kGlobalErrorFactor = 20.0;
 
-struct Recording : OutputSink {
-  std::vector<double> t;
-  std::vector<Eigen::VectorXd> x, y;
-  void Append(double time, const Eigen::VectorXd& state, const Eigen::VectorXd& output) override {
-    t.push_back(time);
-    x.push_back(state);
-    y.push_back(output);
-  }
-};
+using test_support::Recording;
 
 // Two mass-spring-damper modes (1 Hz, zeta 2 %; 3.7 Hz, zeta 5 %) coupled by a spring, one
 // force input on mass 1, outputs the displacements. x = [q1, q2, q1', q2'].
