@@ -1,0 +1,553 @@
+#include "tools/cli/simulation_job.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <deque>
+#include <iomanip>
+#include <limits>
+#include <sstream>
+
+#include "engine/errors.h"
+#include "engine/excitation.h"
+#include "engine/hybrid_simulation.h"
+#include "engine/limit_cycle.h"
+#include "engine/nonlinear_simulation.h"
+#include "engine/response_identification.h"
+#include "engine/simulator.h"
+#include "models/aeroelastic_state_space.h"
+#include "models/fitting.h"
+#include "models/pk_method.h"
+#include "models/closed_loop_analysis.h"
+#include "models/velocity_root_locus.h"
+#include "outputs/result_file.h"
+#include "outputs/summary.h"
+#include "tools/cli/job_steps.h"
+
+namespace adam::cli {
+namespace {
+
+// States are "q:x" in the plant alone and "plant.q:x" in a closed loop.
+Eigen::VectorXd InitialState(const StateSpace& system, const SimulationSpec& spec,
+                             const std::string& prefix) {
+  Eigen::VectorXd x0 = Eigen::VectorXd::Zero(system.num_states());
+  auto set = [&](const std::string& state, double value) {
+    const auto it = std::find(system.state_names.begin(), system.state_names.end(), prefix + state);
+    if (it == system.state_names.end()) {
+      throw std::invalid_argument("state '" + prefix + state + "' is not in the state space");
+    }
+    x0(it - system.state_names.begin()) = value;
+  };
+  for (const InitialCondition& ic : spec.initial_conditions) {
+    set(DerivativeName("q", 0) + ":" + ic.coordinate, ic.displacement);
+    set(DerivativeName("q", 1) + ":" + ic.coordinate, ic.velocity);
+  }
+  return x0;
+}
+
+// The real part of the eigenvector of `a` whose eigenvalue is nearest `s`, its first `head`
+// entries (the continuous states of a sampled loop's frame state) scaled to a largest entry
+// of 0.01: a release that excites that branch alone, so that no faster-growing mode swamps it.
+Eigen::VectorXd AlongBranch(const Eigen::MatrixXd& a, std::complex<double> s, Eigen::Index head,
+                            double period_s = 0.0) {
+  Eigen::EigenSolver<Eigen::MatrixXd> eig(a, true);
+  Eigen::Index best = 0;
+  double best_distance = std::numeric_limits<double>::infinity();
+  for (Eigen::Index i = 0; i < eig.eigenvalues().size(); ++i) {
+    const std::complex<double> value =
+        period_s > 0 ? std::exp(s * period_s) : s;   // a sampled loop's z = e^(s T)
+    const double distance = std::abs(eig.eigenvalues()(i) - value);
+    if (distance < best_distance) best_distance = distance, best = i;
+  }
+  Eigen::VectorXd x = eig.eigenvectors().col(best).head(head).real();
+  if (x.cwiseAbs().maxCoeff() == 0.0) x = eig.eigenvectors().col(best).head(head).imag();
+  return 0.01 * x / x.cwiseAbs().maxCoeff();
+}
+
+LinearSolverKind ToSolverKind(const std::string& name) {
+  if (name == "dense") return LinearSolverKind::kDense;
+  if (name == "klu") return LinearSolverKind::kKlu;
+  if (name == "modal") return LinearSolverKind::kModal;
+  return LinearSolverKind::kAuto;
+}
+
+// Derivative order of a state or output name "q:x", "qdot:x", "qddot:x", "q(3):x", "lag1:x".
+std::string UnitOfSignal(const std::string& qualified, const ModalStructure& structure,
+                         const UnitSystem& units) {
+  const std::string plant = "plant.";
+  const std::string name =
+      qualified.rfind(plant, 0) == 0 ? qualified.substr(plant.size()) : qualified;
+  const auto colon = name.find(':');
+  if (colon == std::string::npos) return "1";  // a control-system signal: the deck's own unit
+  const std::string base = name.substr(0, colon), coordinate = name.substr(colon + 1);
+  const auto it = std::find(structure.coordinates.begin(), structure.coordinates.end(), coordinate);
+  const std::string unit =
+      it == structure.coordinates.end()
+          ? "1"
+          : structure.coordinate_unit(static_cast<int>(it - structure.coordinates.begin()));
+  for (int order = 0; order < 8; ++order) {
+    if (base != DerivativeName("q", order)) continue;
+    if (order == 0) return unit;
+    return unit + "/" + units.time + (order > 1 ? "^" + std::to_string(order) : "");
+  }
+  return unit;  // aerodynamic lag states carry the coordinate's unit
+}
+
+std::vector<std::string> UnitsOf(const std::vector<std::string>& names, const AeroelasticPlant& plant) {
+  std::vector<std::string> units;
+  for (const std::string& n : names) units.push_back(UnitOfSignal(n, plant.structure, plant.units));
+  return units;
+}
+
+// Passes samples to the HDF5 writer and keeps the last displacement outputs of the free
+// response (after `free_after_s`, when the command inputs have ended) for identifying its
+// modes; the window is bounded, so memory stays flat however long the run.
+// Fewer free-response samples than this are not worth identifying.
+constexpr int kMinimumFreeSamples = 50;
+
+class IdentificationTee : public OutputSink {
+ public:
+  IdentificationTee(OutputSink& file, int num_coordinates, double free_after_s)
+      : file_(file), num_coordinates_(num_coordinates), free_after_s_(free_after_s) {}
+
+  void Append(double t, const Eigen::VectorXd& x, const Eigen::VectorXd& y) override {
+    file_.Append(t, x, y);
+    if (t < free_after_s_) return;
+    window_.push_back(y.head(num_coordinates_));
+    if (static_cast<int>(window_.size()) > kWindow) window_.pop_front();
+  }
+
+  Eigen::MatrixXd Samples() const {
+    Eigen::MatrixXd samples(window_.size(), num_coordinates_);
+    for (size_t i = 0; i < window_.size(); ++i) samples.row(i) = window_[i].transpose();
+    return samples;
+  }
+
+ private:
+  static constexpr int kWindow = 4000;
+  OutputSink& file_;
+  int num_coordinates_;
+  double free_after_s_;
+  std::deque<Eigen::VectorXd> window_;
+};
+
+// The eigenvalue a time history must show: the flutter branch's (nearest to the crossing
+// eigenvalue) when the speed was set from a flutter crossing, else the least-damped oscillatory
+// one.
+std::complex<double> PredictedEigenvalue(const StateSpace& system, const Crossing* flutter) {
+  Eigen::EigenSolver<Eigen::MatrixXd> eig(system.A, false);
+  std::complex<double> best(std::numeric_limits<double>::quiet_NaN(), 0.0);
+  double best_score = std::numeric_limits<double>::infinity();
+  const bool divergence = flutter && flutter->kind == Crossing::Kind::kDivergence;
+  for (const auto& s : eig.eigenvalues()) {
+    if (divergence ? s.imag() != 0.0 : s.imag() <= 0) continue;
+    const double score = flutter ? std::abs(s - flutter->eigenvalue) : -s.real();
+    if (score < best_score) best_score = score, best = s;
+  }
+  return best;
+}
+
+// The same for a sampled-data loop, from the z-roots of its frame T: s = ln(z) / T with the
+// alias i 2 pi n / T nearest the flutter crossing's s (when there is one).
+std::complex<double> PredictedEigenvalue(const SampledDataSystem& loop, const Crossing* flutter) {
+  Eigen::EigenSolver<Eigen::MatrixXd> eig(loop.system.A, false);
+  const double T = loop.frame_s;
+  std::complex<double> best(std::numeric_limits<double>::quiet_NaN(), 0.0);
+  double best_score = std::numeric_limits<double>::infinity();
+  const bool divergence = flutter && flutter->kind == Crossing::Kind::kDivergence;
+  for (const auto& z : eig.eigenvalues()) {
+    if (z.imag() < 0 || std::abs(z) == 0.0 || (divergence && (z.imag() != 0.0 || z.real() < 0))) {
+      continue;
+    }
+    std::complex<double> s = std::log(z) / T;
+    if (flutter) {
+      const double n = std::round((flutter->eigenvalue.imag() - s.imag()) * T / (2.0 * M_PI));
+      s += std::complex<double>(0.0, 2.0 * M_PI * n / T);
+    }
+    const double score = flutter ? std::abs(s - flutter->eigenvalue) : -s.real();
+    if ((divergence || s.imag() > 0) && score < best_score) best_score = score, best = s;
+  }
+  return best;
+}
+
+std::string DescribeSolver(const SolverStatistics& stats) {
+  return std::to_string(stats.steps) + " CVODE steps, " + std::to_string(stats.linear_setups) +
+         " linear setups (" + stats.linear_solver + ")";
+}
+
+std::string DescribeSolver(const HybridStatistics& stats) {
+  const std::string instants =
+      std::to_string(stats.sample_instants) + " digital instants (samples and delayed outputs)";
+  if (stats.method == "exact") {
+    return instants + ", exact propagation between them (" +
+           std::to_string(stats.exponentials) + " matrix exponentials)";
+  }
+  return instants + ", " + DescribeSolver(stats.cvode);
+}
+
+ResponseCheck ReportResponse(const SimulationSpec& spec, double velocity,
+                             std::complex<double> predicted, const Crossing* flutter,
+                             const IdentificationTee& tee, const std::string& solver,
+                             const UnitSystem& units, std::ostream& out) {
+  ResponseCheck check{spec.name, velocity, predicted, std::nullopt};
+  out << "simulation " << spec.name << ": V = " << velocity << " " << units.velocity() << ", "
+      << solver << "\n";
+  if (!std::isfinite(predicted.real())) return check;
+  if (tee.Samples().rows() < kMinimumFreeSamples) {
+    out << "  (fewer than " << kMinimumFreeSamples
+        << " samples after the inputs end: no free response to identify)\n";
+    return check;
+  }
+  ModeIdentification found = IdentifyModes(tee.Samples(), spec.output_step);
+  const IdentifiedMode* nearest = nullptr;
+  double best = std::numeric_limits<double>::infinity();
+  for (const IdentifiedMode& m : found.modes) {
+    const double d = std::abs(std::complex<double>(m.sigma_per_s, m.omega_rad_s) - predicted);
+    if (d < best) best = d, nearest = &m;
+  }
+  if (!nearest) return check;
+  check.measured = std::complex<double>(nearest->sigma_per_s, nearest->omega_rad_s);
+  const double difference = 100.0 * (nearest->sigma_per_s - predicted.real()) / std::abs(predicted.real());
+  const char* which = !flutter ? "  least-damped eigenvalue  "
+                      : flutter->kind == Crossing::Kind::kDivergence ? "  divergence root         "
+                                                                      : "  flutter-branch eigenvalue";
+  out << std::setprecision(6) << which
+      << " sigma = " << predicted.real()
+      << " 1/" << units.time << ", omega = " << predicted.imag() << " " << units.rate() << "\n"
+      << "  from the time history     sigma = " << nearest->sigma_per_s << " 1/" << units.time
+      << ", omega = " << nearest->omega_rad_s << " " << units.rate() << "  (growth rate "
+      << std::showpos << difference << std::noshowpos << " %, "
+      << (nearest->sigma_per_s > 0 ? "grows" : "decays") << ")\n";
+  return check;
+}
+
+HybridMethod ToHybridMethod(const std::string& name) {
+  if (name == "exact") return HybridMethod::kExact;
+  if (name == "cvode") return HybridMethod::kCvode;
+  return HybridMethod::kAuto;
+}
+
+// The simulation's command inputs as u(t) over the named inputs (each input's excitations
+// summed), with the times where u jumps or kinks; a null function when there are none.
+struct CommandInputs {
+  InputFunction function;
+  std::vector<double> breakpoints_s;
+  double end_s = -std::numeric_limits<double>::infinity();   // the inputs are constant after
+};
+CommandInputs MakeCommandInputs(const SimulationSpec& spec,
+                                const std::vector<std::string>& input_names) {
+  CommandInputs inputs;
+  if (spec.inputs.empty()) return inputs;
+  std::vector<std::pair<Eigen::Index, Excitation>> terms;
+  for (const SimulationInput& input : spec.inputs) {
+    const auto it = std::find(input_names.begin(), input_names.end(), input.signal);
+    if (it == input_names.end()) {
+      throw std::invalid_argument("simulation '" + spec.name + "': input '" + input.signal +
+                                  "' is not an input of the simulated loop");
+    }
+    terms.emplace_back(it - input_names.begin(), input.excitation);
+    const std::vector<double> jumps = Discontinuities(input.excitation);
+    inputs.breakpoints_s.insert(inputs.breakpoints_s.end(), jumps.begin(), jumps.end());
+    const Excitation& e = input.excitation;
+    const bool endless = e.kind == ExcitationKind::kSine && std::isinf(e.duration_s);
+    inputs.end_s = std::max(inputs.end_s, endless ? std::numeric_limits<double>::infinity()
+                                                  : jumps.empty() ? e.start_s : jumps.back());
+  }
+  const auto size = static_cast<Eigen::Index>(input_names.size());
+  inputs.function = [terms, size](double t) {
+    Eigen::VectorXd u = Eigen::VectorXd::Zero(size);
+    for (const auto& [index, excitation] : terms) u(index) += Evaluate(excitation, t);
+    return u;
+  };
+  return inputs;
+}
+
+SimulationOptions ToSimulationOptions(const SimulationSpec& spec) {
+  SimulationOptions options;
+  options.t_final = spec.duration;
+  options.output_step = spec.output_step;
+  options.rtol = spec.rtol;
+  options.atol = spec.atol;
+  options.linear_solver = ToSolverKind(spec.linear_solver);
+  return options;
+}
+
+TimeHistorySpec HistoryOf(const SimulationSpec& spec, const std::string& fit, double velocity,
+                          double density, const StateSpace& system,
+                          const std::vector<std::string>& output_names,
+                          const AeroelasticPlant& plant) {
+  TimeHistorySpec history;
+  history.name = spec.name;
+  history.fit = fit;
+  history.velocity = velocity;
+  history.density = density;
+  history.state_names = system.state_names;
+  history.state_units = UnitsOf(system.state_names, plant);
+  history.output_names = output_names;
+  history.output_units = UnitsOf(output_names, plant);
+  return history;
+}
+
+// A closed loop with digital segments, simulated as the sampled-data system it is: the
+// outputs are the continuous part's, then the held digital outputs.
+ResponseCheck RunSampledSimulation(const Deck& deck, const SimulationSpec& spec,
+                                   const JobFit& fit, const FlightCondition& condition,
+                                   const Crossing* flutter, bool start_on_branch,
+                                   const ClosedLoopBuilder& builder, ResultFile& file,
+                                   std::ostream& out) {
+  const HybridSystem hybrid = builder.BuildHybrid(
+      BuildAeroelasticStateSpace(deck.plant.structure, deck.plant.reference, fit.named.fit,
+                                 condition),
+      condition);
+  std::vector<std::string> outputs = hybrid.continuous.output_names;
+  outputs.insert(outputs.end(), hybrid.continuous.input_names.begin(),
+                 hybrid.continuous.input_names.begin() + hybrid.num_held);
+  TimeHistoryWriter writer = file.StartTimeHistory(HistoryOf(
+      spec, fit.named.name, condition.velocity, condition.density, hybrid.continuous, outputs,
+      deck.plant));
+  const CommandInputs inputs = MakeCommandInputs(
+      spec, {hybrid.continuous.input_names.begin() + hybrid.num_held,
+             hybrid.continuous.input_names.end()});
+  IdentificationTee tee(writer, deck.plant.structure.num_structural(), inputs.end_s);
+  SimulationOptions options = ToSimulationOptions(spec);
+  options.input_breakpoints_s = inputs.breakpoints_s;
+  const SampledDataSystem loop = DiscretizeSampledData(hybrid);
+  const std::complex<double> predicted = PredictedEigenvalue(loop, flutter);
+  const Eigen::VectorXd x0 =
+      start_on_branch
+          ? AlongBranch(loop.system.A, predicted, hybrid.continuous.num_states(), loop.frame_s)
+          : InitialState(hybrid.continuous, spec, "plant.");
+  HybridStatistics stats = SimulateHybrid(hybrid, x0, inputs.function, options, tee,
+                                          ToHybridMethod(spec.hybrid_method));
+  stats.cvode.linear_solver = stats.method;
+  writer.Finish(stats.cvode);
+  return ReportResponse(spec, condition.velocity, predicted, flutter, tee, DescribeSolver(stats),
+                        deck.plant.units, out);
+}
+
+// One simulation at `velocity` with `fit`; `target` the crossing whose branch the time history
+// must show (null: the least-damped mode).
+NonlinearElement MakeElement(const ElementSpec& spec) {
+  const std::string name = spec.type + ":" + spec.at;
+  if (spec.type == "rate_limit") return RateLimit(name, spec.max_rate, spec.bandwidth);
+  if (spec.type == "saturation") return Saturation(name, spec.lower, spec.upper);
+  if (spec.type == "freeplay") return Freeplay(name, spec.half_width, spec.slope);
+  return Deadband(name, spec.half_width, spec.slope);
+}
+
+// A closed loop with nonlinear elements: opened at each element's cut and closed through the
+// element (engine/nonlinear_simulation.h), CVODE stopping at every switch. The response is
+// assessed as a limit cycle, a decaying or a growing oscillation of the first coordinate.
+void RunNonlinearSimulation(const Deck& deck, const SimulationSpec& spec, const JobFit& fit,
+                            const FlightCondition& condition, const ClosedLoopBuilder& builder,
+                            ResultFile& file, std::ostream& out) {
+  if (builder.fcs().sampled_data()) {
+    throw std::invalid_argument("simulation '" + spec.name +
+                                "': nonlinear elements in a loop with digital segments are not "
+                                "supported yet");
+  }
+  ClosedLoopOptions open;
+  std::vector<ElementPlacement> placements;
+  for (const ElementSpec& e : spec.nonlinear) {
+    if (std::find(open.open_at.begin(), open.open_at.end(), e.at) != open.open_at.end()) {
+      throw std::invalid_argument("simulation '" + spec.name + "': two elements at '" + e.at +
+                                  "'; one element per loop cut");
+    }
+    open.open_at.push_back(e.at);
+    placements.push_back({MakeElement(e), e.at, e.at});
+  }
+  const StateSpace loop = BuildClosedLoop(deck.plant, fit.named.fit, builder, condition, open);
+  NonlinearSystem closed = PlaceElements(loop, placements);
+  std::vector<std::string> states = loop.state_names, outputs = loop.output_names;
+  for (const NonlinearElement& element : closed.elements) {
+    if (element.is_rate_limit()) states.push_back(element.name + ".state");
+    outputs.push_back(element.name);
+  }
+  StateSpace named = closed.linear;
+  named.state_names = states;
+  TimeHistoryWriter writer = file.StartTimeHistory(
+      HistoryOf(spec, fit.named.name, condition.velocity, condition.density, named, outputs,
+                deck.plant));
+  const CommandInputs inputs = MakeCommandInputs(spec, closed.linear.input_names);
+  IdentificationTee tee(writer, deck.plant.structure.num_structural(), inputs.end_s);
+  SimulationOptions options = ToSimulationOptions(spec);
+  options.input_breakpoints_s = inputs.breakpoints_s;
+  Eigen::VectorXd x0 = Eigen::VectorXd::Zero(closed.num_states());
+  x0.head(loop.num_states()) = InitialState(loop, spec, "plant.");
+  NonlinearSimulator simulator(std::move(closed), options);
+  const NonlinearStatistics stats = simulator.Run(x0, inputs.function, tee);
+  writer.Finish(stats.solver);
+  out << "simulation " << spec.name << ": V = " << condition.velocity << " "
+      << deck.plant.units.velocity() << ", " << DescribeSolver(stats.solver) << ", "
+      << stats.switches.size() << " element switches\n";
+  if (tee.Samples().rows() >= kMinimumFreeSamples) {
+    out << "  " << deck.plant.structure.coordinates.front() << ": "
+        << AssessOscillation(tee.Samples().col(0), spec.output_step).Describe() << "\n";
+  }
+}
+
+// With start_on_branch the state starts on the target branch's eigenvector (AlongBranch), not
+// at the spec's initial conditions.
+ResponseCheck RunSimulation(const Deck& deck, const SimulationSpec& spec, const JobFit& fit,
+                            double velocity, const Crossing* target, bool start_on_branch,
+                            const AnalysedLoops& loops, ResultFile& file, std::ostream& out) {
+  const double density = spec.density > 0 ? spec.density : deck.flutter->density;
+  const FlightCondition condition{density, velocity};
+  if (spec.closed_loop && !spec.nonlinear.empty()) {
+    RunNonlinearSimulation(deck, spec, fit, condition, *loops.builder, file, out);
+    return {spec.name, velocity, {std::numeric_limits<double>::quiet_NaN(), 0.0}, std::nullopt};
+  }
+  if (spec.closed_loop && loops.builder->fcs().sampled_data()) {
+    return RunSampledSimulation(deck, spec, fit, condition, target, start_on_branch,
+                                *loops.builder, file, out);
+  }
+  const StateSpace system =
+      spec.closed_loop
+          ? BuildClosedLoop(deck.plant, fit.named.fit, *loops.builder, condition)
+          : BuildAeroelasticStateSpace(deck.plant.structure, deck.plant.reference, fit.named.fit,
+                                       condition);
+  TimeHistoryWriter writer = file.StartTimeHistory(
+      HistoryOf(spec, fit.named.name, velocity, density, system, system.output_names, deck.plant));
+  const CommandInputs inputs = MakeCommandInputs(spec, system.input_names);
+  IdentificationTee tee(writer, deck.plant.structure.num_structural(), inputs.end_s);
+  SimulationOptions options = ToSimulationOptions(spec);
+  options.input_breakpoints_s = inputs.breakpoints_s;
+  const std::complex<double> predicted = PredictedEigenvalue(system, target);
+  const Eigen::VectorXd x0 =
+      start_on_branch ? AlongBranch(system.A, predicted, system.num_states())
+                      : InitialState(system, spec, spec.closed_loop ? "plant." : "");
+  const SolverStatistics stats = SimulateLti(system, x0, inputs.function, options, tee);
+  writer.Finish(stats);
+  return ReportResponse(spec, velocity, predicted, target, tee, DescribeSolver(stats),
+                        deck.plant.units, out);
+}
+
+std::string Format(const char* format, double value) {
+  char text[64];
+  std::snprintf(text, sizeof(text), format, value);
+  return text;
+}
+
+// Agreement: the identified growth rate has the predicted sign and lies within
+// kSigmaAgreement of the predicted one (relative, or of the frequency when sigma is nearly
+// zero), and the frequency within kOmegaAgreement.
+constexpr double kSigmaAgreement = 0.05, kOmegaAgreement = 0.01;
+
+bool Agrees(const ResponseCheck& check) {
+  if (!check.measured) return false;
+  const std::complex<double> p = check.predicted, m = *check.measured;
+  const double scale = std::max(std::abs(p.real()), 1e-3 * std::abs(p));
+  return (m.real() > 0) == (p.real() > 0) &&
+         std::abs(m.real() - p.real()) <= kSigmaAgreement * scale &&
+         std::abs(m.imag() - p.imag()) <= kOmegaAgreement * std::max(std::abs(p.imag()), 1.0);
+}
+
+SimulationSpec VerificationSpec(const Deck& deck, const Crossing& c, bool closed_loop,
+                                const std::string& name) {
+  SimulationSpec spec;
+  spec.name = name;
+  spec.fit = c.fit;
+  spec.density = deck.flutter->density;
+  spec.closed_loop = closed_loop;
+  spec.rtol = 1e-9;
+  spec.atol = 1e-12;
+  // 30 cycles of the flutter frequency at 40 samples each. A divergence's real root is slow,
+  // but past the flutter speed a growing flutter mode, excited by round-off alone, would swamp
+  // a long record: a quarter of a time unit at 1000 samples keeps e^(sigma t) 1e-16 below 1e-4
+  // for flutter modes growing at up to 100 per time unit, and still shows the real root's
+  // exponential to the identification's accuracy.
+  const double period = c.frequency_rad_s > 0 ? 2.0 * M_PI / c.frequency_rad_s : 0.0;
+  spec.duration = period > 0 ? 30.0 * period : 0.25;
+  spec.output_step = period > 0 ? period / 40.0 : 2.5e-4;
+  return spec;
+}
+
+}  // namespace
+
+void RunSimulations(const Deck& deck, const std::vector<JobFit>& fits, const AnalysedLoops& loops,
+                    ResultFile& file, std::ostream& out) {
+  for (const SimulationSpec& spec : deck.simulations) {
+    const JobFit* fit = &FindFit(fits, spec.fit);
+    double velocity = spec.velocity.value_or(0.0);
+    const Crossing* flutter = nullptr;
+    const char* loop = spec.closed_loop ? "closed-loop" : "open-loop";
+    if (spec.flutter_fraction) {
+      flutter = LowestFlutter(spec.closed_loop ? loops.closed : loops.open, spec.fit);
+      if (!flutter) {
+        throw NumericalError("simulation '" + spec.name + "' asks for " +
+                             std::to_string(*spec.flutter_fraction) + " x the " + loop +
+                             " flutter speed of fit '" + spec.fit +
+                             "', but its root locus found no flutter crossing");
+      }
+      velocity = *spec.flutter_fraction * flutter->speed;
+      fit = &FindFit(fits, flutter->fit);
+    }
+    RunSimulation(deck, spec, *fit, velocity, flutter, false, loops, file, out);
+  }
+}
+
+std::vector<VerificationRow> Verify(const Deck& deck, const std::vector<JobFit>& fits,
+                                    const AnalysedLoops& loops, double margin, ResultFile& file,
+                                    std::ostream& out) {
+  std::vector<VerificationRow> rows;
+  const auto verify = [&](const std::vector<Crossing>& crossings, bool closed_loop) {
+    for (const Crossing& c : crossings) {
+      if (c.method == "p-k") continue;
+      VerificationRow row{&c, closed_loop, {}, {}};
+      const std::string stem = std::string("verify_") + (closed_loop ? "closed_" : "open_") +
+                               std::to_string(rows.size() + 1);
+      const JobFit& fit = FindFit(fits, c.fit);
+      const SimulationSpec below = VerificationSpec(deck, c, closed_loop, stem + "_below");
+      const SimulationSpec above = VerificationSpec(deck, c, closed_loop, stem + "_above");
+      row.below =
+          RunSimulation(deck, below, fit, (1.0 - margin) * c.speed, &c, true, loops, file, out);
+      row.above =
+          RunSimulation(deck, above, fit, (1.0 + margin) * c.speed, &c, true, loops, file, out);
+      rows.push_back(row);
+    }
+  };
+  if (!deck.fcs) verify(loops.open, false);
+  if (deck.fcs) verify(loops.closed, true);
+  return rows;
+}
+
+std::string FormatVerification(const std::vector<VerificationRow>& rows, double margin,
+                               const UnitSystem& units) {
+  std::ostringstream out;
+  out << "verification by time history: each crossing simulated at " << (1.0 - margin) << " and "
+      << (1.0 + margin) << " x its speed; sigma [1/" << units.time << "], omega ["
+      << units.rate() << "] predicted by the eigenvalues / identified from the time history\n";
+  out << std::left << std::setw(8) << "loop" << std::setw(10) << "fit" << std::setw(12) << "kind"
+      << std::setw(26) << "mode" << std::right << std::setw(12) << ("V [" + units.velocity() + "]")
+      << std::setw(12) << "V sim" << std::setw(24) << "sigma pred / meas" << std::setw(24)
+      << "omega pred / meas" << "  verdict\n";
+  const auto line = [&](const VerificationRow& row, const ResponseCheck& check, bool first) {
+    const Crossing& c = *row.crossing;
+    const std::string measured_sigma =
+        check.measured ? Format("%.5g", check.measured->real()) : std::string("-");
+    const std::string measured_omega =
+        check.measured ? Format("%.5g", check.measured->imag()) : std::string("-");
+    out << std::left << std::setw(8) << (first ? (row.closed_loop ? "closed" : "open") : "")
+        << std::setw(10) << (first ? c.fit : "")
+        << std::setw(12) << (first ? (c.kind == Crossing::Kind::kFlutter ? "flutter" : "divergence") : "")
+        << std::setw(26) << (first ? c.mode : "") << std::right << std::setw(12)
+        << (first ? Format("%.4f", c.speed) : "") << std::setw(12) << Format("%.4f", check.velocity)
+        << std::setw(24) << (Format("%.5g", check.predicted.real()) + " / " + measured_sigma)
+        << std::setw(24) << (Format("%.5g", check.predicted.imag()) + " / " + measured_omega)
+        << "  " << (Agrees(check) ? "agrees" : "DISAGREES") << "\n";
+  };
+  for (const VerificationRow& row : rows) {
+    line(row, row.below, true);
+    line(row, row.above, false);
+  }
+  if (rows.empty()) out << "(no root-locus crossing to verify)\n";
+  return out.str();
+}
+
+long CountDisagreements(const std::vector<VerificationRow>& rows) {
+  return std::count_if(rows.begin(), rows.end(), [](const VerificationRow& r) {
+    return !Agrees(r.below) || !Agrees(r.above);
+  });
+}
+
+}  // namespace adam::cli

@@ -1,0 +1,57 @@
+#pragma once
+// The time-domain part of a job (tools/cli/job.h): the deck's simulations of the plant alone,
+// the closed loop, a sampled-data loop (hybrid) or a loop with nonlinear elements, each written
+// to the result file with the growth rate its time history shows beside the eigenvalue's; and
+// adam verify's simulations just below and just above every crossing.
+#include <complex>
+#include <optional>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "inputs/deck.h"
+#include "models/flight_control_system.h"
+#include "models/flutter_analysis.h"
+#include "outputs/result_file.h"
+#include "tools/cli/job_steps.h"
+
+namespace adam::cli {
+
+// Crossings of the plant alone and of the closed loop, and the FCS when the deck has one.
+struct AnalysedLoops {
+  std::vector<Crossing> open, closed;
+  const ClosedLoopBuilder* builder = nullptr;
+};
+
+// What a time history showed next to what the eigenvalues predicted.
+struct ResponseCheck {
+  std::string name;
+  double velocity = 0.0;
+  std::complex<double> predicted{std::numeric_limits<double>::quiet_NaN(), 0.0};
+  std::optional<std::complex<double>> measured;   // the identified mode nearest the prediction
+};
+
+// adam verify: every root-locus (or z-plane) crossing simulated just below and just above its
+// speed, released along the branch's eigenvector, and the time history's mode nearest the
+// branch's eigenvalue compared with it.
+struct VerificationRow {
+  const Crossing* crossing = nullptr;
+  bool closed_loop = false;
+  ResponseCheck below, above;
+};
+
+// The deck's simulations, in order.
+void RunSimulations(const Deck& deck, const std::vector<JobFit>& fits, const AnalysedLoops& loops,
+                    ResultFile& file, std::ostream& out);
+
+// adam verify: the crossings of the loop the deck defines (the closed loop when it has an fcs)
+// simulated at (1 -+ margin) x their speeds.
+std::vector<VerificationRow> Verify(const Deck& deck, const std::vector<JobFit>& fits,
+                                    const AnalysedLoops& loops, double margin, ResultFile& file,
+                                    std::ostream& out);
+std::string FormatVerification(const std::vector<VerificationRow>& rows, double margin,
+                               const UnitSystem& units);
+// Rows whose time history below or above the crossing disagrees with the eigenvalue.
+long CountDisagreements(const std::vector<VerificationRow>& rows);
+
+}  // namespace adam::cli
