@@ -5,6 +5,7 @@
 #include <complex>
 #include <filesystem>
 #include <fstream>
+#include <regex>
 #include <set>
 #include <sstream>
 
@@ -717,7 +718,12 @@ Excitation ReadExcitation(const YamlEntry& entry) {
   try {
     ValidateExcitation(e);
   } catch (const std::invalid_argument& error) {
-    entry.Fail(entry.key() + " (" + ExcitationKindName(e.kind) + "): " + error.what());
+    // In the deck's words: its keys carry no unit suffix, and the kind is said once.
+    const std::string prefix = "Excitation (" + ExcitationKindName(e.kind) + "): ";
+    std::string what = error.what();
+    if (what.rfind(prefix, 0) == 0) what = what.substr(prefix.size());
+    what = std::regex_replace(what, std::regex("\\b([a-z_]+?)_(s|hz|rad)\\b"), "$1");
+    entry.Fail(entry.key() + " (" + ExcitationKindName(e.kind) + "): " + what);
   }
   return e;
 }

@@ -1343,6 +1343,51 @@ TEST_F(FcsDeckTest, RefusesSamplingKeysWithoutASampleTimeAndZBlocksInAnalogSegme
                 "segment needs a sample_time");
 }
 
+TEST_F(FcsDeckTest, ReadsSimulationInputsAndNonlinearElementsAndRefusesBadOnes) {
+  const std::string closed = "    - {name: closed, fit: roger, velocity: 100, duration: 0.5}";
+  const auto with = [&](const std::string& keys) {
+    return "    - {name: closed, fit: roger, velocity: 100, duration: 0.5, " + keys + "}";
+  };
+  const Deck deck = Read(FcsEdit(
+      closed, with("inputs: [{signal: pilot.cmd, shape: doublet, amplitude: 0.01, unit_time: "
+                   "0.05}], nonlinear: [{type: saturation, at: actuator.cmd, lower: -0.1, "
+                   "upper: 0.2}]")));
+  const SimulationSpec& s = deck.simulations[0];
+  ASSERT_EQ(s.inputs.size(), 1u);
+  EXPECT_EQ(s.inputs[0].excitation.kind, ExcitationKind::kDoublet);
+  EXPECT_EQ(s.inputs[0].excitation.unit_time_s, 0.05);
+  ASSERT_EQ(s.nonlinear.size(), 1u);
+  EXPECT_EQ(s.nonlinear[0].upper, 0.2);
+  ExpectErrorAt(closed, with("inputs: [{signal: gust.w, shape: step}]"), "gust.w",
+                "analyses.simulations[0].inputs[0].signal must be an external input of the fcs "
+                "(pilot.cmd); found 'gust.w'");
+  ExpectErrorAt(closed, with("inputs: [{signal: pilot.cmd, shape: chirp}]"), "chirp",
+                "analyses.simulations[0].inputs[0].shape must be one of step, pulse, doublet, "
+                "3-2-1-1, ramp, sine, linear_sweep, log_sweep, table, one_minus_cosine; found "
+                "'chirp'");
+  ExpectErrorAt(closed, with("inputs: [{signal: pilot.cmd, shape: step, unit_time: 1}]"),
+                "unit_time: 1",
+                "unknown key analyses.simulations[0].inputs[0].unit_time (allowed here: signal, "
+                "shape, amplitude, start)");
+  ExpectErrorAt(closed, with("inputs: [{signal: pilot.cmd, shape: log_sweep, duration: 1, "
+                             "start_frequency: 0, end_frequency: 10}]"),
+                "{signal: pilot.cmd, shape: log_sweep",
+                "analyses.simulations[0].inputs[0] (log_sweep): start_frequency must be > 0; "
+                "found 0");
+  ExpectErrorAt(closed, with("nonlinear: [{type: saturation, at: actuator.cmd, lower: 1, upper: "
+                             "0.5}]"),
+                "0.5}]", "analyses.simulations[0].nonlinear[0].upper must be above lower = 1; "
+                         "found '0.5'");
+  ExpectErrorAt(closed, with("nonlinear: [{type: backlash, at: actuator.cmd}]"), "backlash",
+                "analyses.simulations[0].nonlinear[0].type must be one of rate_limit, saturation, "
+                "deadband, freeplay; found 'backlash'");
+  ExpectErrorAt("    - {name: open, fit: roger, velocity: 100, duration: 0.5, closed_loop: false}",
+                "    - {name: open, fit: roger, velocity: 100, duration: 0.5, closed_loop: false, "
+                "nonlinear: [{type: rate_limit, at: actuator.cmd, max_rate: 1, bandwidth: 100}]}",
+                "[{type: rate_limit",
+                "analyses.simulations[1].nonlinear needs a closed loop: elements sit at loop cuts");
+}
+
 TEST_F(FcsDeckTest, ReadsAFractionalComputationDelayAndRefusesOneOutsideTheSample) {
   const std::string digital = "      inputs: [rate]\n      sample_time: 0.01\n";
   const Deck deck = Read(FcsEdit("      inputs: [rate]\n", digital + "      computation_delay: 0.004\n"));

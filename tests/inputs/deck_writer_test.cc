@@ -3,6 +3,7 @@
 // round trip is exact, not merely within 1e-15; the test demands bit equality.
 #include "inputs/deck_writer.h"
 
+#include <limits>
 #include <unistd.h>
 
 #include <cmath>
@@ -238,6 +239,33 @@ Deck MakeDeck() {
   below.linear_solver = "klu";
   below.initial_conditions = {{"alpha", M_PI / 180.0, 0.0}, {"h/b", 0.0, -1.0 / 3.0}};
   below.closed_loop = true;
+  below.hybrid_method = "cvode";
+  Excitation doublet;
+  doublet.kind = ExcitationKind::kDoublet;
+  doublet.amplitude = 0.01;
+  doublet.start_s = 0.05;
+  doublet.unit_time_s = 1.0 / 30.0;
+  Excitation sine;
+  sine.kind = ExcitationKind::kSine;
+  sine.frequency_hz = 2.5;
+  sine.phase_rad = 0.3;
+  sine.duration_s = std::numeric_limits<double>::infinity();
+  Excitation table;
+  table.kind = ExcitationKind::kTable;
+  table.times_s = {0.0, 0.1, 0.3};
+  table.values = {0.0, 1.0 / 3.0, 0.0};
+  below.inputs = {{"pilot.cmd", doublet}, {"pilot.cmd", sine}, {"pilot.cmd", table}};
+  ElementSpec rate;
+  rate.type = "rate_limit";
+  rate.at = "actuator.cmd";
+  rate.max_rate = 0.7;
+  rate.bandwidth = 900.0;
+  ElementSpec freeplay;
+  freeplay.type = "freeplay";
+  freeplay.at = "control.rate";
+  freeplay.half_width = 0.001;
+  freeplay.slope = 2.0e4;
+  below.nonlinear = {rate, freeplay};
   SimulationSpec fixed;
   fixed.name = "at 250";
   fixed.fit = "roger";
@@ -476,6 +504,30 @@ TEST_F(DeckWriterTest, ReadBackGivesTheSameDeckBitForBit) {
     EXPECT_EQ(y.atol, x.atol);
     EXPECT_EQ(y.linear_solver, x.linear_solver);
     EXPECT_EQ(y.closed_loop, x.closed_loop);
+    EXPECT_EQ(y.hybrid_method, x.hybrid_method);
+    ASSERT_EQ(y.inputs.size(), x.inputs.size());
+    for (size_t i = 0; i < x.inputs.size(); ++i) {
+      const Excitation &a = x.inputs[i].excitation, &b = y.inputs[i].excitation;
+      EXPECT_EQ(y.inputs[i].signal, x.inputs[i].signal);
+      EXPECT_EQ(b.kind, a.kind);
+      EXPECT_EQ(b.amplitude, a.amplitude);
+      EXPECT_EQ(b.start_s, a.start_s);
+      EXPECT_EQ(b.duration_s, a.duration_s);
+      EXPECT_EQ(b.unit_time_s, a.unit_time_s);
+      EXPECT_EQ(b.frequency_hz, a.frequency_hz);
+      EXPECT_EQ(b.phase_rad, a.phase_rad);
+      EXPECT_EQ(b.times_s, a.times_s);
+      EXPECT_EQ(b.values, a.values);
+    }
+    ASSERT_EQ(y.nonlinear.size(), x.nonlinear.size());
+    for (size_t i = 0; i < x.nonlinear.size(); ++i) {
+      EXPECT_EQ(y.nonlinear[i].type, x.nonlinear[i].type);
+      EXPECT_EQ(y.nonlinear[i].at, x.nonlinear[i].at);
+      EXPECT_EQ(y.nonlinear[i].max_rate, x.nonlinear[i].max_rate);
+      EXPECT_EQ(y.nonlinear[i].bandwidth, x.nonlinear[i].bandwidth);
+      EXPECT_EQ(y.nonlinear[i].half_width, x.nonlinear[i].half_width);
+      EXPECT_EQ(y.nonlinear[i].slope, x.nonlinear[i].slope);
+    }
     ASSERT_EQ(y.initial_conditions.size(), x.initial_conditions.size());
     for (size_t i = 0; i < x.initial_conditions.size(); ++i) {
       EXPECT_EQ(y.initial_conditions[i].coordinate, x.initial_conditions[i].coordinate);
