@@ -225,7 +225,8 @@ TEST(DigitalSegment, FractionalComputationDelayFlutterLiesBetweenNoDelayAndOneSa
     FlightControlSystem fcs = PlungeLaw(0.01, false);
     fcs.segments[1].computation_delay_s = delay_s;
     const ClosedLoopBuilder builder(plant.structure, fcs);
-    const SampledCrossing* c = FirstDestabilizing(ComputeSampledRootLocus(plant, fit, builder, Sweep()));
+    const SampledRootLocus locus = ComputeSampledRootLocus(plant, fit, builder, Sweep());
+    const SampledCrossing* c = FirstDestabilizing(locus);
     return c ? c->speed : std::nan("");
   };
   const double none = flutter_with_delay(0.0), fraction = flutter_with_delay(0.002),
