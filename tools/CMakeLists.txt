@@ -12,6 +12,10 @@ foreach(bench_source ${ADAM_BENCHMARKS})
   get_filename_component(bench_name ${bench_source} NAME_WE)
   add_executable(${bench_name} ${bench_source})
   target_link_libraries(${bench_name} PRIVATE adam_models)
+  # A sanitized build exists to run the tests; its benchmark timings would mean nothing.
+  if(ADAM_SANITIZE)
+    set_target_properties(${bench_name} PROPERTIES EXCLUDE_FROM_ALL ON)
+  endif()
 endforeach()
 # The streaming benchmark writes result files.
 target_link_libraries(bench_streaming PRIVATE adam_outputs)
