@@ -200,24 +200,25 @@ SampledRootLocus ComputeSampledRootLocus(const AeroelasticPlant& plant, const Ae
   locus_options.boundary = StabilityBoundary::kDiscrete;
   locus_options.crossing_tolerance = options.speed_tolerance;
   SampledRootLocus result;
-  const SampledDataSystem first = DiscretizeSampledData(hybrid(options.velocities.front()));
+  const HybridSystem first_hybrid = hybrid(options.velocities.front());
+  const SampledDataSystem first = DiscretizeSampledData(first_hybrid);
   result.period_s = first.frame_s;
   result.density = options.density;
   result.velocities = options.velocities;
   result.locus = TrackRootLocus(transition, options.velocities, locus_options);
-  const auto unaliased = [&](std::complex<double> z, double velocity) {
+  // ln(z) / T and the alias n nearest one of the continuous part's eigenvalues.
+  const auto unaliased = [&](std::complex<double> z, const Eigen::VectorXcd& continuous) {
     // A deadbeat root z = 0 (a held value, a pure delay) as a finite, very fast decay.
     constexpr double kSmallestModulus = 1e-300;
     const std::complex<double> principal =
         std::complex<double>(std::log(std::max(std::abs(z), kSmallestModulus)), std::arg(z)) /
         result.period_s;
-    const int n = NearestAlias(principal, ComputeEigenvalues(hybrid(velocity).continuous.A),
-                               result.period_s);
-    return std::make_pair(principal, n);
+    return std::make_pair(principal, NearestAlias(principal, continuous, result.period_s));
   };
+  const Eigen::VectorXcd first_continuous = ComputeEigenvalues(first_hybrid.continuous.A);
   RootLocus s_plane = result.locus;   // for naming: the first speed's roots as s
   for (Eigen::Index b = 0; b < s_plane.eigenvalues.rows(); ++b) {
-    const auto [principal, n] = unaliased(s_plane.eigenvalues(b, 0), options.velocities.front());
+    const auto [principal, n] = unaliased(s_plane.eigenvalues(b, 0), first_continuous);
     s_plane.eigenvalues(b, 0) = principal + std::complex<double>(0.0, 2.0 * M_PI * n / result.period_s);
   }
   result.branch_names = NameBranches(s_plane, plant, first.system.state_names);
@@ -229,7 +230,8 @@ SampledRootLocus ComputeSampledRootLocus(const AeroelasticPlant& plant, const Ae
     crossing.speed = c.parameter;
     crossing.z = c.eigenvalue;
     crossing.destabilizing = c.destabilizing;
-    const auto [principal, n] = unaliased(c.eigenvalue, c.parameter);
+    const auto [principal, n] =
+        unaliased(c.eigenvalue, ComputeEigenvalues(hybrid(c.parameter).continuous.A));
     crossing.s_principal = principal;
     crossing.s = principal + std::complex<double>(0.0, 2.0 * M_PI * n / result.period_s);
     crossing.aliased = n != 0;
