@@ -1,4 +1,9 @@
 cmake_minimum_required(VERSION 3.20)
+# -O2, not CMake's -O3: -O3 costs about half as much compile time again on this Eigen-heavy
+# code (lyapunov.cc: 33 against 21 CPU-s), and the heavy numerical kernels are LAPACK's and
+# SUNDIALS', compiled elsewhere.
+set(CMAKE_C_FLAGS_RELEASE_INIT "-O2 -DNDEBUG")
+set(CMAKE_CXX_FLAGS_RELEASE_INIT "-O2 -DNDEBUG")
 project(adam VERSION 0.1.0 LANGUAGES C CXX)
 
 set(CMAKE_CXX_STANDARD 17)
@@ -21,7 +26,12 @@ if(ADAM_WERROR)
   add_compile_options(-Werror)
 endif()
 if(ADAM_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  # UBSan without its null, alignment and vptr checks, which instrument every reference and
+  # member access and more than double the compile time of Eigen code (lyapunov.cc at -O1: 35
+  # CPU-s with ASan, 84 with all of UBSan). A null dereference still faults under ASan, x86-64
+  # tolerates misalignment and Eigen allocates aligned; adam's few casts are static.
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize=null,alignment,vptr
+                      -fno-omit-frame-pointer -fno-sanitize-recover=all)
   # The sanitizers' instrumentation makes GCC 12 report -Wmaybe-uninitialized inside
   # libstdc++'s std::function (used by <regex>); the unsanitized -Werror build keeps the check.
   add_compile_options(-Wno-maybe-uninitialized)
