@@ -245,20 +245,26 @@ StateSpace WithHeldOutputs(const StateSpace& continuous, int num_held) {
   return result;
 }
 
-HybridStatistics SimulateWithCvode(const HybridSystem& system, const Clocks& clocks,
-                                   const Eigen::VectorXd& x0, const InputFunction& w,
-                                   const SimulationOptions& options, OutputSink& sink) {
-  const StateSpace& plant = system.continuous;
-  const int num_external = plant.num_inputs() - system.num_held;
-  const auto external = [&](double t) -> Eigen::VectorXd {
+// w(t) checked for its size on every call (zero when there is no w).
+InputFunction CheckedExternalInput(const HybridSystem& system, const InputFunction& w) {
+  const int num_external = system.continuous.num_inputs() - system.num_held;
+  const int num_held = system.num_held;
+  return [w, num_external, num_held](double t) -> Eigen::VectorXd {
     if (!w) return Eigen::VectorXd::Zero(num_external);
     Eigen::VectorXd value = w(t);
     RequireArgument(value.size() == num_external,
             "SimulateHybrid: w(t) returned " + ToText(value.size()) + " values at t = " + ToText(t) +
                 " s, expected " + ToText(num_external) + " (the continuous inputs after the " +
-                ToText(system.num_held) + " held)");
+                ToText(num_held) + " held)");
     return value;
   };
+}
+
+HybridStatistics SimulateWithCvode(const HybridSystem& system, const Clocks& clocks,
+                                   const Eigen::VectorXd& x0, const InputFunction& w,
+                                   const SimulationOptions& options, OutputSink& sink) {
+  const StateSpace& plant = system.continuous;
+  const InputFunction external = CheckedExternalInput(system, w);
   DigitalControllers controllers(system, clocks);
   Eigen::VectorXd u(plant.num_inputs());
   const auto input = [&](double t) -> Eigen::VectorXd {
@@ -313,17 +319,21 @@ class HeldInputPropagator {
       : A_(plant.A), B_held_(plant.B.leftCols(num_held)),
         quantum_s_(tick_s / kOffsetQuantaPerTick) {}
 
-  // d = 0 (within the time tolerance) leaves x as it is.
-  Eigen::VectorXd Advance(const Eigen::VectorXd& x, const Eigen::VectorXd& held, double d_s,
-                          double tolerance_s) {
-    if (std::abs(d_s) <= tolerance_s) return x;
+  // out = x(t + d), out not x; d = 0 (within the time tolerance) copies x.
+  void Advance(const Eigen::VectorXd& x, const Eigen::VectorXd& held, double d_s,
+               double tolerance_s, Eigen::VectorXd& out) {
+    if (std::abs(d_s) <= tolerance_s) {
+      out = x;
+      return;
+    }
     const double quanta = std::nearbyint(d_s / quantum_s_);
     auto found = cache_.find(quanta);
     if (found == cache_.end()) {
       const double d_rounded_s = quanta * quantum_s_;
       found = cache_.emplace(quanta, DiscretizeZeroOrderHold(A_, B_held_, d_rounded_s)).first;
     }
-    return found->second.Phi * x + found->second.Gamma * held;
+    out.noalias() = found->second.Phi * x;
+    out.noalias() += found->second.Gamma * held;
   }
 
   long exponentials() const { return static_cast<long>(cache_.size()); }
@@ -335,91 +345,252 @@ class HeldInputPropagator {
   std::map<double, ZeroOrderHold> cache_;
 };
 
-HybridStatistics SimulateExactly(const HybridSystem& system, const Clocks& clocks,
-                                 const Eigen::VectorXd& x0, const SimulationOptions& options,
-                                 OutputSink& sink) {
+void RequireTimeGrid(const SimulationOptions& options) {
   RequireArgument(std::isfinite(options.t_start) && std::isfinite(options.t_final) &&
               options.t_final > options.t_start,
           "SimulateHybrid: t_final must be > t_start; found t_start = " + ToText(options.t_start) +
               ", t_final = " + ToText(options.t_final));
   RequireArgument(options.output_step > 0.0 && std::isfinite(options.output_step),
           "SimulateHybrid: output_step must be > 0; found " + ToText(options.output_step));
-  const StateSpace& plant = system.continuous;
-  const Eigen::MatrixXd D_held = plant.D.leftCols(system.num_held);
-  const double tolerance = TimeTolerance(options);
-  HeldInputPropagator propagator(plant, system.num_held, clocks.tick_s);
-  DigitalControllers controllers(system, clocks);
-  // Per part, the next tick at which it samples and (when delayed) releases.
-  const std::size_t parts = system.digital.size();
-  std::vector<long long> next_sample(parts), next_release(parts, -1);
-  for (std::size_t i = 0; i < parts; ++i) {
-    const long long period = clocks.period_ticks[i], offset = clocks.offset_ticks[i];
-    next_sample[i] = FirstTick(offset, period, clocks.tick_s, options.t_start);
-    if (clocks.delay_ticks[i] > 0) {
-      next_release[i] =
-          FirstTick(offset + clocks.delay_ticks[i], period, clocks.tick_s, options.t_start);
+}
+
+// The loop's events with the held inputs' response propagated exactly. The continuous state is
+// x = x_held + x_other: x_held, carried here from x_held(t_start), obeys dx/dt = A x + B_h h;
+// x_other (the rest of the response, with its output y_other = C x_other + D_w w) is the
+// caller's: zero for kExact (x_held then starts at x0), CVODE's free and forced response for
+// the superposed kCvode (x_held then starts at 0).
+class HeldResponse {
+ public:
+  HeldResponse(const HybridSystem& system, const Clocks& clocks, const SimulationOptions& options,
+               Eigen::VectorXd x_held_start)
+      : plant_(system.continuous), clocks_(clocks), options_(options),
+        D_held_(system.continuous.D.leftCols(system.num_held)),
+        tolerance_(TimeTolerance(options)),
+        propagator_(system.continuous, system.num_held, clocks.tick_s),
+        controllers_(system, clocks), x_(std::move(x_held_start)),
+        x_time_s_(options.t_start),
+        y_out_(system.continuous.num_outputs() + system.num_held) {
+    const std::size_t parts = system.digital.size();
+    next_sample_.resize(parts);
+    next_release_.assign(parts, -1);
+    for (std::size_t i = 0; i < parts; ++i) {
+      const long long period = clocks.period_ticks[i], offset = clocks.offset_ticks[i];
+      next_sample_[i] = FirstTick(offset, period, clocks.tick_s, options.t_start);
+      if (clocks.delay_ticks[i] > 0) {
+        next_release_[i] =
+            FirstTick(offset + clocks.delay_ticks[i], period, clocks.tick_s, options.t_start);
+      }
     }
   }
-  const auto next_event = [&] {
-    long long tick = *std::min_element(next_sample.begin(), next_sample.end());
-    for (long long r : next_release) {
+
+  long long NextEventTick() const {
+    long long tick = *std::min_element(next_sample_.begin(), next_sample_.end());
+    for (long long r : next_release_) {
       if (r >= 0) tick = std::min(tick, r);
     }
     return tick;
-  };
-  const auto last_output = static_cast<long long>(
-      std::floor((options.t_final - options.t_start) / options.output_step + 1e-9));
-  const auto output_instant = [&](long long j) {
-    return options.t_start + static_cast<double>(j) * options.output_step;
-  };
-  // x is known at the last instant (or t_start). The first output after it is computed from
-  // there, each further one from the output before it over exactly output_step, so that
-  // commensurate grids need two exponentials (the sample step and the output step).
-  Eigen::VectorXd x = x0;
-  double x_time_s = options.t_start;
-  std::optional<long long> x_tick;
-  Eigen::VectorXd output_state;
-  std::optional<long long> chained_output;   // the last output since the last instant
-  Eigen::VectorXd y_out(plant.num_outputs() + system.num_held);
-  const auto emit = [&](long long j) {
-    const Eigen::VectorXd& held = controllers.held();
-    output_state = chained_output == j - 1
-                       ? propagator.Advance(output_state, held, options.output_step, tolerance)
-                       : propagator.Advance(x, held, output_instant(j) - x_time_s, tolerance);
-    chained_output = j;
-    y_out << plant.C * output_state + D_held * held, held;
-    sink.Append(output_instant(j), output_state, y_out);
-  };
-  HybridStatistics stats;
-  long long j = 0;
-  for (;;) {
-    const long long tick = next_event();
-    const double t = static_cast<double>(tick) * clocks.tick_s;
-    for (; j <= last_output && output_instant(j) < t - tolerance; ++j) emit(j);
-    if (t > options.t_final + tolerance) break;
+  }
+
+  // The instant `tick` (NextEventTick()): x_held advanced to it, then the parts due release and
+  // sample y(t-) = C x_held + D_h h (+ y_other when given).
+  void Event(long long tick, const Eigen::VectorXd* y_other) {
+    const double t = static_cast<double>(tick) * clocks_.tick_s;
     // Whole ticks between instants, so that the steps reuse a few exponentials exactly.
     const double step_s =
-        x_tick ? static_cast<double>(tick - *x_tick) * clocks.tick_s : t - x_time_s;
-    x = propagator.Advance(x, controllers.held(), step_s, tolerance);
-    x_time_s = t;
-    x_tick = tick;
-    chained_output.reset();
-    const Eigen::VectorXd y_minus = plant.C * x + D_held * controllers.held();
-    for (std::size_t i = 0; i < parts; ++i) {
-      if (next_release[i] == tick) {
-        controllers.Release(i);
-        next_release[i] += clocks.period_ticks[i];
+        x_tick_ ? static_cast<double>(tick - *x_tick_) * clocks_.tick_s : t - x_time_s_;
+    propagator_.Advance(x_, controllers_.held(), step_s, tolerance_, scratch_);
+    x_.swap(scratch_);
+    x_time_s_ = t;
+    x_tick_ = tick;
+    chained_output_.reset();
+    y_minus_.noalias() = plant_.C * x_;
+    y_minus_.noalias() += D_held_ * controllers_.held();
+    if (y_other) y_minus_ += *y_other;
+    for (std::size_t i = 0; i < next_sample_.size(); ++i) {
+      if (next_release_[i] == tick) {
+        controllers_.Release(i);
+        next_release_[i] += clocks_.period_ticks[i];
       }
-      if (next_sample[i] == tick) {
-        controllers.Sample(i, y_minus);
-        next_sample[i] += clocks.period_ticks[i];
+      if (next_sample_[i] == tick) {
+        controllers_.Sample(i, y_minus_);
+        next_sample_[i] += clocks_.period_ticks[i];
       }
     }
-    ++stats.sample_instants;
-    if (j <= last_output && std::abs(output_instant(j) - t) <= tolerance) emit(j++);
+    ++sample_instants_;
   }
-  stats.exponentials = propagator.exponentials();
+
+  // Output j (at t_start + j output_step, after any instant there): x_held alone.
+  void Emit(long long j, OutputSink& sink) {
+    AdvanceOutput(j);
+    FillOutputRow();
+    sink.Append(OutputInstant(j), output_state_, y_out_);
+  }
+  // Output j as x_held + x_other, with y_other added to the continuous outputs.
+  void Emit(long long j, const Eigen::VectorXd& x_other, const Eigen::VectorXd& y_other,
+            OutputSink& sink) {
+    AdvanceOutput(j);
+    FillOutputRow();
+    y_out_.head(y_other.size()) += y_other;
+    scratch_.noalias() = output_state_ + x_other;
+    sink.Append(OutputInstant(j), scratch_, y_out_);
+  }
+
+  double OutputInstant(long long j) const {
+    return options_.t_start + static_cast<double>(j) * options_.output_step;
+  }
+  double tolerance_s() const { return tolerance_; }
+  long sample_instants() const { return sample_instants_; }
+  long exponentials() const { return propagator_.exponentials(); }
+
+ private:
+  // The first output after an instant is computed from it, each further one from the output
+  // before it over exactly output_step, so that commensurate grids need two exponentials.
+  void AdvanceOutput(long long j) {
+    const Eigen::VectorXd& held = controllers_.held();
+    if (chained_output_ == j - 1) {
+      propagator_.Advance(output_state_, held, options_.output_step, tolerance_, scratch_);
+      output_state_.swap(scratch_);
+    } else {
+      propagator_.Advance(x_, held, OutputInstant(j) - x_time_s_, tolerance_, output_state_);
+    }
+    chained_output_ = j;
+  }
+
+  // y_out = [C x_held + D_h h; h] at the output state.
+  void FillOutputRow() {
+    const Eigen::VectorXd& held = controllers_.held();
+    const Eigen::Index p = plant_.num_outputs();
+    y_out_.head(p).noalias() = plant_.C * output_state_;
+    y_out_.head(p).noalias() += D_held_ * held;
+    y_out_.tail(held.size()) = held;
+  }
+
+  const StateSpace& plant_;
+  const Clocks& clocks_;
+  const SimulationOptions& options_;
+  Eigen::MatrixXd D_held_;
+  double tolerance_;
+  HeldInputPropagator propagator_;
+  DigitalControllers controllers_;
+  std::vector<long long> next_sample_, next_release_;
+  Eigen::VectorXd x_;   // x_held at the last instant (or t_start)
+  double x_time_s_;
+  std::optional<long long> x_tick_;
+  Eigen::VectorXd output_state_;
+  std::optional<long long> chained_output_;   // the last output since the last instant
+  Eigen::VectorXd y_out_, y_minus_, scratch_;
+  long sample_instants_ = 0;
+};
+
+long long LastOutput(const SimulationOptions& options) {
+  return static_cast<long long>(
+      std::floor((options.t_final - options.t_start) / options.output_step + 1e-9));
+}
+
+HybridStatistics SimulateExactly(const HybridSystem& system, const Clocks& clocks,
+                                 const Eigen::VectorXd& x0, const SimulationOptions& options,
+                                 OutputSink& sink) {
+  RequireTimeGrid(options);
+  HeldResponse loop(system, clocks, options, x0);
+  const long long last_output = LastOutput(options);
+  const double tolerance = loop.tolerance_s();
+  long long j = 0;
+  for (;;) {
+    const long long tick = loop.NextEventTick();
+    const double t = static_cast<double>(tick) * clocks.tick_s;
+    for (; j <= last_output && loop.OutputInstant(j) < t - tolerance; ++j)
+      loop.Emit(j, sink);
+    if (t > options.t_final + tolerance) break;
+    loop.Event(tick, nullptr);
+    if (j <= last_output && std::abs(loop.OutputInstant(j) - t) <= tolerance)
+      loop.Emit(j++, sink);
+  }
+  HybridStatistics stats;
+  stats.sample_instants = loop.sample_instants();
+  stats.exponentials = loop.exponentials();
   stats.method = "exact";
+  return stats;
+}
+
+// The grid on which the superposed kCvode sees CVODE's response: t_start + i step, containing
+// every instant (whole ticks) and every output; step = the tick when output_step is a whole
+// number of ticks, else output_step when the tick is a whole number of them.
+struct ForcedGrid {
+  long long ticks_per_step = 0;   // > 0: step = ticks_per_step ticks
+  long long steps_per_tick = 0;   // > 0: tick = steps_per_tick steps
+  long long steps_per_output = 1;
+  long long start_steps = 0;      // t_start / step
+};
+
+std::optional<ForcedGrid> FindForcedGrid(const Clocks& clocks, const SimulationOptions& options) {
+  ForcedGrid grid;
+  double step_s = 0.0;
+  if (IsWholeMultiple(options.output_step, clocks.tick_s)) {
+    grid.ticks_per_step = 1;
+    grid.steps_per_output = std::llround(options.output_step / clocks.tick_s);
+    step_s = clocks.tick_s;
+  } else if (IsWholeMultiple(clocks.tick_s, options.output_step)) {
+    grid.steps_per_tick = std::llround(clocks.tick_s / options.output_step);
+    step_s = options.output_step;
+  } else {
+    return std::nullopt;
+  }
+  if (!IsWholeMultiple(options.t_start, step_s)) return std::nullopt;
+  grid.start_steps = std::llround(options.t_start / step_s);
+  return grid;
+}
+
+// Receives CVODE's response (x_other, y_other) on the grid and runs the loop's instants and
+// outputs from it, in time order: at a grid time the instant's update comes before the output.
+class SuperposedSink : public OutputSink {
+ public:
+  SuperposedSink(HeldResponse& loop, const ForcedGrid& grid, OutputSink& sink)
+      : loop_(loop), grid_(grid), sink_(sink) {}
+
+  void Append(double, const Eigen::VectorXd& x_other, const Eigen::VectorXd& y_other) override {
+    const long long step = grid_.start_steps + index_;
+    std::optional<long long> tick;
+    if (grid_.ticks_per_step > 0) tick = step;
+    else if (step % grid_.steps_per_tick == 0) tick = step / grid_.steps_per_tick;
+    if (tick && *tick == loop_.NextEventTick()) loop_.Event(*tick, &y_other);
+    if (index_ % grid_.steps_per_output == 0)
+      loop_.Emit(index_ / grid_.steps_per_output, x_other, y_other, sink_);
+    ++index_;
+  }
+
+ private:
+  HeldResponse& loop_;
+  const ForcedGrid& grid_;
+  OutputSink& sink_;
+  long long index_ = 0;
+};
+
+// kCvode for the LTI loop, by superposition: one CVODE run, never restarted at an instant
+// (only at w's breakpoints), integrates the free and forced response dx/dt = A x + B_w w from
+// x0, whose right-hand side is smooth across the instants; the held inputs' response from zero
+// is added exactly (HeldResponse). The loop sees their sum, as it would the whole state.
+HybridStatistics SimulateSuperposed(const HybridSystem& system, const Clocks& clocks,
+                                    const ForcedGrid& grid, const Eigen::VectorXd& x0,
+                                    const InputFunction& w, const SimulationOptions& options,
+                                    OutputSink& sink) {
+  const StateSpace& plant = system.continuous;
+  const int num_external = plant.num_inputs() - system.num_held;
+  StateSpace forced;
+  forced.A = plant.A;
+  forced.B = plant.B.rightCols(num_external);
+  forced.C = plant.C;
+  forced.D = plant.D.rightCols(num_external);
+  SimulationOptions grid_options = options;
+  grid_options.output_step =
+      options.output_step / static_cast<double>(grid.steps_per_output);
+  HeldResponse loop(system, clocks, options, Eigen::VectorXd::Zero(x0.size()));
+  SuperposedSink superposed(loop, grid, sink);
+  Simulator simulator(std::move(forced), grid_options);
+  HybridStatistics stats;
+  stats.cvode = simulator.Run(x0, CheckedExternalInput(system, w), superposed);
+  stats.sample_instants = loop.sample_instants();
+  stats.exponentials = loop.exponentials();
+  stats.method = "cvode (" + stats.cvode.linear_solver + ") + exact hold";
   return stats;
 }
 
@@ -582,8 +753,12 @@ HybridStatistics SimulateHybrid(const HybridSystem& system, const Eigen::VectorX
           "SimulateHybrid: x0 has " + ToText(x0.size()) + " entries, the continuous part " +
               ToText(system.continuous.num_states()) + " states");
   if (method == HybridMethod::kAuto) method = w ? HybridMethod::kCvode : HybridMethod::kExact;
-  if (method == HybridMethod::kCvode)
+  if (method == HybridMethod::kCvode) {
+    RequireTimeGrid(options);
+    if (const std::optional<ForcedGrid> grid = FindForcedGrid(clocks, options))
+      return SimulateSuperposed(system, clocks, *grid, x0, w, options, sink);
     return SimulateWithCvode(system, clocks, x0, w, options, sink);
+  }
   RequireArgument(!w,
           "SimulateHybrid: the exact method propagates w = 0 only; with an input function use "
           "HybridMethod::kCvode (or kAuto)");

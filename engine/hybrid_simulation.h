@@ -23,10 +23,17 @@
 // it), as engine/simulator.h's periodic events do.
 //
 // Methods:
-//  - kCvode: CVODE (engine/simulator.h) integrates x; each digital part is a PeriodicEvent, so
-//    CVODE stops exactly at every instant (stop time) and restarts from it (CVodeReInit, with
-//    the last step size as the initial step); the input function returns [h; w(t)]. General:
-//    any w(t), and the route for the nonlinear continuous parts of later issues.
+//  - kCvode, by superposition (the continuous part is LTI): x = x_held + x_other. x_other, the
+//    free and forced response dx/dt = A x + B_w w(t) from x0, is one CVODE run (engine/
+//    simulator.h) that never restarts at a sample instant (only at the options'
+//    input_breakpoints_s): its right-hand side is smooth there, since h does not enter it, and
+//    CVODE keeps its order and step across the instants, interpolating x_other on a grid that
+//    holds every instant and output (the tick, or output_step when it divides the tick).
+//    x_held, the response to the held inputs from zero, is propagated exactly as kExact does;
+//    the parts sample C (x_held + x_other) + D [h; w]. When no such grid exists (output_step
+//    and the tick incommensurate, or t_start off the grid) each digital part is a
+//    PeriodicEvent of one CVODE run of the whole x instead, stopping and restarting (from the
+//    last step size) at every instant.
 //  - kExact: no CVODE. Between events x obeys dx/dt = A x + B_h h with h constant, so
 //    x(t + d) = Phi(d) x(t) + Gamma(d) h exactly (engine/discretize.h, zero-order hold over d).
 //    x is carried from instant to instant (d = whole ticks); the first output after an instant
@@ -36,12 +43,12 @@
 //    Each d is rounded to tau 2^-40 (a time error of ~1e-14 tau: relative errors ~|A| 1e-14 tau).
 //    Only for w = 0 (no input function).
 //  - kAuto: kExact without an input function, kCvode with one.
-// Why two (tools/bench/bench_hybrid.cc: 100 states, 1-50 Hz modes, a 100 Hz controller, 10 s):
-// to reach 1e-6 relative at the instants CVODE needs rtol 1e-8 and 67 steps per 10 ms sample
-// with the modal linear solver (bench_simulation's continuous run of a like plant: 31; each restart
-// begins again at order 1 although the Simulator reuses the last step size), about 300 times
-// the discrete recursion; the exact propagation is one matrix-vector product per instant and
-// output, about 3 times the recursion including its exponential, with errors below 1e-11.
+// Why (tools/bench/bench_hybrid.cc: 102 states, 1-50 Hz modes, a 100 Hz controller, 10 s): to
+// reach 1e-6 relative at the instants CVODE restarted at every sample took 43-67 steps per
+// 10 ms sample (each restart begins again at order 1), 100-300 times the frame recursion; the
+// superposed run takes the 10-22 steps per sample (rtol 1e-6 to 1e-8) that the plant's 50 Hz
+// modes need anyway. The exact propagation costs one matrix-vector product per instant and
+// output plus its exponential(s), about the recursion with its own discretisation.
 #include <optional>
 #include <string>
 #include <vector>

@@ -167,9 +167,13 @@ int main(int argc, char** argv) {
               "discretisation cpu %.4f s once)\n",
               recursion.cpu_s, recursion.wall_s, long(num_samples),
               long(loop.system.A.rows()), long(loop.system.A.rows()), discretise.cpu_s);
-  std::printf("%-6s %-6s %6s %8s %8s %7s %7s %7s %6s %7s %6s %5s %9s\n", "method", "solver",
-              "rtol", "cpu_s", "wall_s", "ratio", "ratio_w", "steps", "st/smp", "nfe",
-              "nsetup", "nexp", "max_err");
+  // ratio: against the recursion's stepping alone; ratio_s: against the recursion with its
+  // loop discretisation, as each method's time includes its own set-up (exponential, modal
+  // decomposition).
+  const double recursion_with_setup_s = recursion.cpu_s + discretise.cpu_s;
+  std::printf("%-6s %-6s %6s %8s %8s %7s %7s %7s %7s %6s %7s %6s %5s %9s\n", "method",
+              "solver", "rtol", "cpu_s", "wall_s", "ratio", "ratio_s", "ratio_w", "steps",
+              "st/smp", "nfe", "nsetup", "nexp", "max_err");
   for (const Case& c : Cases(rtol_list)) {
     adam::SimulationOptions options;
     options.t_final = t_final;
@@ -192,10 +196,10 @@ int main(int argc, char** argv) {
     const bool exact = c.method == adam::HybridMethod::kExact;
     char rtol_text[16] = "-";
     if (!exact) std::snprintf(rtol_text, sizeof rtol_text, "%.0e", c.rtol);
-    std::printf("%-6s %-6s %6s %8.4f %8.4f %7.1f %7.1f %7ld %6.1f %7ld %6ld %5ld %9.2e\n",
+    std::printf("%-6s %-6s %6s %8.4f %8.4f %7.1f %7.1f %7.1f %7ld %6.1f %7ld %6ld %5ld %9.2e\n",
                 c.label.c_str(), exact ? "-" : stats.cvode.linear_solver.c_str(),
-                rtol_text, run.cpu_s,
-                run.wall_s, run.cpu_s / recursion.cpu_s, run.wall_s / recursion.wall_s,
+                rtol_text, run.cpu_s, run.wall_s, run.cpu_s / recursion.cpu_s,
+                run.cpu_s / recursion_with_setup_s, run.wall_s / recursion.wall_s,
                 stats.cvode.steps, double(stats.cvode.steps) / double(num_samples - 1),
                 stats.cvode.rhs_evals, stats.cvode.linear_setups, stats.exponentials,
                 max_error / scale);
