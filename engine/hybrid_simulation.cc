@@ -419,6 +419,17 @@ class HeldResponse {
     ++sample_instants_;
   }
 
+  // At t (between or at instants): x_held advanced to t, then its last entries set to `tail`
+  // (an exosystem's reset).
+  void Reset(double t, const Eigen::VectorXd& tail) {
+    propagator_.Advance(x_, controllers_.held(), t - x_time_s_, tolerance_, scratch_);
+    x_.swap(scratch_);
+    x_.tail(tail.size()) = tail;
+    x_time_s_ = t;
+    x_tick_.reset();
+    chained_output_.reset();
+  }
+
   // Output j (at t_start + j output_step, after any instant there): x_held alone.
   void Emit(long long j, OutputSink& sink) {
     AdvanceOutput(j);
@@ -487,21 +498,28 @@ long long LastOutput(const SimulationOptions& options) {
       std::floor((options.t_final - options.t_start) / options.output_step + 1e-9));
 }
 
+// The exact loop from x0 (resets: an exosystem's, whose state is the tail of x0).
 HybridStatistics SimulateExactly(const HybridSystem& system, const Clocks& clocks,
-                                 const Eigen::VectorXd& x0, const SimulationOptions& options,
-                                 OutputSink& sink) {
+                                 const Eigen::VectorXd& x0,
+                                 const std::vector<ExosystemReset>& resets,
+                                 const SimulationOptions& options, OutputSink& sink) {
   RequireTimeGrid(options);
   HeldResponse loop(system, clocks, options, x0);
   const long long last_output = LastOutput(options);
   const double tolerance = loop.tolerance_s();
+  std::size_t r = 0;
+  while (r < resets.size() && resets[r].t_s < options.t_start - tolerance) ++r;
   long long j = 0;
   for (;;) {
     const long long tick = loop.NextEventTick();
-    const double t = static_cast<double>(tick) * clocks.tick_s;
-    for (; j <= last_output && loop.OutputInstant(j) < t - tolerance; ++j)
-      loop.Emit(j, sink);
+    const double t_tick = static_cast<double>(tick) * clocks.tick_s;
+    const double t_reset =
+        r < resets.size() ? resets[r].t_s : std::numeric_limits<double>::infinity();
+    const double t = std::min(t_tick, t_reset);
+    for (; j <= last_output && loop.OutputInstant(j) < t - tolerance; ++j) loop.Emit(j, sink);
     if (t > options.t_final + tolerance) break;
-    loop.Event(tick, nullptr);
+    if (t_reset <= t_tick + tolerance) loop.Reset(t_reset, resets[r++].state);
+    if (t_tick <= t + tolerance) loop.Event(tick, nullptr);
     if (j <= last_output && std::abs(loop.OutputInstant(j) - t) <= tolerance)
       loop.Emit(j++, sink);
   }
@@ -762,7 +780,85 @@ HybridStatistics SimulateHybrid(const HybridSystem& system, const Eigen::VectorX
   RequireArgument(!w,
           "SimulateHybrid: the exact method propagates w = 0 only; with an input function use "
           "HybridMethod::kCvode (or kAuto)");
-  return SimulateExactly(system, clocks, x0, options, sink);
+  return SimulateExactly(system, clocks, x0, {}, options, sink);
+}
+
+namespace {
+
+void CheckExosystem(const Exosystem& exosystem, int num_external) {
+  const Eigen::Index q = exosystem.S.rows();
+  RequireArgument(exosystem.S.cols() == q,
+          "SimulateHybridExactly: exosystem S is " + Size(exosystem.S) + ", expected square");
+  RequireArgument(exosystem.G.rows() == num_external && exosystem.G.cols() == q,
+          "SimulateHybridExactly: exosystem G is " + Size(exosystem.G) + ", expected " +
+              ToText(num_external) + "x" + ToText(q) + " (the external inputs x S's size)");
+  RequireArgument(exosystem.initial.size() == q,
+          "SimulateHybridExactly: exosystem initial has " + ToText(exosystem.initial.size()) +
+              " entries, expected " + ToText(q));
+  for (std::size_t r = 0; r < exosystem.resets.size(); ++r) {
+    const ExosystemReset& reset = exosystem.resets[r];
+    RequireArgument(reset.state.size() == q && std::isfinite(reset.t_s),
+            "SimulateHybridExactly: exosystem reset " + ToText(r) + " at t = " +
+                ToText(reset.t_s) + " s has " + ToText(reset.state.size()) +
+                " entries, expected " + ToText(q));
+    RequireArgument(r == 0 || reset.t_s > exosystem.resets[r - 1].t_s,
+            "SimulateHybridExactly: exosystem reset times must increase; reset " + ToText(r) +
+                " at " + ToText(reset.t_s) + " s follows " +
+                ToText(exosystem.resets[r - 1].t_s) + " s");
+  }
+}
+
+// The continuous part with the exosystem inside: states [x; xi], inputs the held h only.
+HybridSystem WithExosystem(const HybridSystem& system, const Exosystem& exosystem) {
+  const StateSpace& plant = system.continuous;
+  const Eigen::Index n = plant.num_states(), q = exosystem.S.rows();
+  const int num_external = plant.num_inputs() - system.num_held;
+  HybridSystem driven = system;
+  StateSpace& augmented = driven.continuous;
+  augmented.A = Eigen::MatrixXd::Zero(n + q, n + q);
+  augmented.A.topLeftCorner(n, n) = plant.A;
+  augmented.A.topRightCorner(n, q) = plant.B.rightCols(num_external) * exosystem.G;
+  augmented.A.bottomRightCorner(q, q) = exosystem.S;
+  augmented.B = Eigen::MatrixXd::Zero(n + q, system.num_held);
+  augmented.B.topRows(n) = plant.B.leftCols(system.num_held);
+  augmented.C.resize(plant.num_outputs(), n + q);
+  augmented.C << plant.C, plant.D.rightCols(num_external) * exosystem.G;
+  augmented.D = plant.D.leftCols(system.num_held);
+  augmented.state_names.clear();
+  augmented.input_names.clear();
+  return driven;
+}
+
+// Passes the head (x without xi) of each state sample on.
+class StateHeadSink : public OutputSink {
+ public:
+  StateHeadSink(OutputSink& sink, Eigen::Index n) : sink_(sink), n_(n) {}
+  void Append(double t, const Eigen::VectorXd& x, const Eigen::VectorXd& y) override {
+    head_ = x.head(n_);
+    sink_.Append(t, head_, y);
+  }
+
+ private:
+  OutputSink& sink_;
+  Eigen::Index n_;
+  Eigen::VectorXd head_;
+};
+
+}  // namespace
+
+HybridStatistics SimulateHybridExactly(const HybridSystem& system, const Eigen::VectorXd& x0,
+                                       const Exosystem& exosystem,
+                                       const SimulationOptions& options, OutputSink& sink) {
+  const Clocks clocks = CheckedClocks(system);
+  RequireArgument(x0.size() == system.continuous.num_states(),
+          "SimulateHybridExactly: x0 has " + ToText(x0.size()) + " entries, the continuous part " +
+              ToText(system.continuous.num_states()) + " states");
+  CheckExosystem(exosystem, system.continuous.num_inputs() - system.num_held);
+  const HybridSystem driven = WithExosystem(system, exosystem);
+  Eigen::VectorXd start(x0.size() + exosystem.initial.size());
+  start << x0, exosystem.initial;
+  StateHeadSink head(sink, x0.size());
+  return SimulateExactly(driven, clocks, start, exosystem.resets, options, head);
 }
 
 SampledDataSystem DiscretizeSampledData(const HybridSystem& system,

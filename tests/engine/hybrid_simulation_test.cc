@@ -381,6 +381,100 @@ TEST(SimulateHybrid, ExternalInputGoesThroughCvodeAndIntoTheSamples) {
   EXPECT_LT(worst, CvodeTolerance(options, 1.0, 10));
 }
 
+// The lag with an external input on its state (b_w = 1, no feedthrough).
+HybridSystem DrivenLag(const ProportionalLag& loop) {
+  HybridSystem system = loop.System();
+  system.continuous.B = (Eigen::MatrixXd(1, 2) << loop.b, 1.0).finished();
+  system.continuous.D = Eigen::MatrixXd::Zero(1, 2);
+  return system;
+}
+
+// w = sin(omega t) from a rotation exosystem. Over a hold, x' = -a x + b h + sin(omega t) has
+// the particular solution x_p = (a sin(omega t) - omega cos(omega t)) / (a^2 + omega^2), so
+// x(t + T) = phi (x(t) - x_p(t)) + x_p(t + T) + gamma h.
+TEST(SimulateHybridExactly, SineExosystemMatchesTheClosedFormHolds) {
+  const ProportionalLag loop;
+  const double omega = 7.0;
+  Exosystem sine;
+  sine.S = (Eigen::MatrixXd(2, 2) << 0.0, omega, -omega, 0.0).finished();   // [sin; cos]
+  sine.G = (Eigen::MatrixXd(1, 2) << 1.0, 0.0).finished();
+  sine.initial = Eigen::Vector2d(0.0, 1.0);
+  SimulationOptions options;
+  options.t_final = 2.0;
+  options.output_step = loop.period_s;
+  Recording rec;
+  const HybridStatistics stats = SimulateHybridExactly(
+      DrivenLag(loop), Eigen::VectorXd::Constant(1, 1.0), sine, options, rec);
+  EXPECT_EQ(stats.method, "exact");
+  const auto particular = [&](double t) {
+    return (loop.a * std::sin(omega * t) - omega * std::cos(omega * t)) /
+           (loop.a * loop.a + omega * omega);
+  };
+  ASSERT_EQ(rec.t.size(), 21u);
+  double x = 1.0, worst = 0.0;
+  for (std::size_t k = 0; k < rec.t.size(); ++k) {
+    worst = std::max(worst, std::abs(rec.x[k][0] - x));
+    const double t = rec.t[k], h = -loop.gain * x;
+    x = loop.phi() * (x - particular(t)) + particular(t + loop.period_s) + loop.gamma() * h;
+  }
+  EXPECT_LT(worst, 1e-12);
+}
+
+// A pulse w = c on [t1, t2), both between instants, by two resets of a constant exosystem:
+// inside a hold x follows the lag's exact response to b h + w piece by piece.
+TEST(SimulateHybridExactly, PulseResetsBetweenInstantsSplitTheHold) {
+  const ProportionalLag loop;
+  const double c = 2.5, t1 = 0.234, t2 = 0.571;
+  Exosystem pulse;
+  pulse.S = Eigen::MatrixXd::Zero(1, 1);
+  pulse.G = Eigen::MatrixXd::Constant(1, 1, c);
+  pulse.initial = Eigen::VectorXd::Zero(1);
+  pulse.resets = {{t1, Eigen::VectorXd::Ones(1)}, {t2, Eigen::VectorXd::Zero(1)}};
+  SimulationOptions options;
+  options.t_final = 1.0;
+  options.output_step = loop.period_s;
+  Recording rec;
+  SimulateHybridExactly(DrivenLag(loop), Eigen::VectorXd::Constant(1, 1.0), pulse, options, rec);
+  const auto lag = [&](double x, double input, double dt) {
+    const double decay = std::exp(-loop.a * dt);
+    return decay * x + (1.0 - decay) / loop.a * input;
+  };
+  ASSERT_EQ(rec.t.size(), 11u);
+  double x = 1.0, worst = 0.0;
+  for (std::size_t k = 0; k < rec.t.size(); ++k) {
+    worst = std::max(worst, std::abs(rec.x[k][0] - x));
+    const double h = -loop.gain * x, start = rec.t[k], end = start + loop.period_s;
+    // The hold split at the pulse's edges inside it.
+    std::vector<double> edges = {start};
+    for (double edge : {t1, t2}) {
+      if (edge > start && edge < end) edges.push_back(edge);
+    }
+    edges.push_back(end);
+    for (std::size_t e = 0; e + 1 < edges.size(); ++e) {
+      const double w = edges[e] >= t1 && edges[e] < t2 ? c : 0.0;
+      x = lag(x, loop.b * h + w, edges[e + 1] - edges[e]);
+    }
+  }
+  EXPECT_LT(worst, 1e-12);
+}
+
+TEST(SimulateHybridExactly, RefusesAnExosystemOfTheWrongSize) {
+  const ProportionalLag loop;
+  Exosystem wrong;
+  wrong.S = Eigen::MatrixXd::Zero(1, 1);
+  wrong.G = Eigen::MatrixXd::Zero(2, 1);   // the lag has one external input
+  wrong.initial = Eigen::VectorXd::Zero(1);
+  Recording rec;
+  try {
+    SimulateHybridExactly(DrivenLag(loop), Eigen::VectorXd::Zero(1), wrong, SimulationOptions{},
+                          rec);
+    ADD_FAILURE() << "expected std::invalid_argument";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("exosystem G is 2x1, expected 1x1"), std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(SimulateHybrid, AutoIsExactWithoutAnInputFunction) {
   const ProportionalLag loop;
   SimulationOptions options;
