@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <memory>
 #include <numeric>
 #include <optional>
 #include <sstream>
@@ -260,46 +261,55 @@ InputFunction CheckedExternalInput(const HybridSystem& system, const InputFuncti
   };
 }
 
-HybridStatistics SimulateWithCvode(const HybridSystem& system, const Clocks& clocks,
-                                   const Eigen::VectorXd& x0, const InputFunction& w,
-                                   const SimulationOptions& options, OutputSink& sink) {
-  const StateSpace& plant = system.continuous;
+// u = [h; w(t)] for the continuous part.
+InputFunction HeldThenExternal(const DigitalControllers& controllers, const HybridSystem& system,
+                               const InputFunction& w) {
   const InputFunction external = CheckedExternalInput(system, w);
-  DigitalControllers controllers(system, clocks);
-  Eigen::VectorXd u(plant.num_inputs());
-  const auto input = [&](double t) -> Eigen::VectorXd {
-    const Eigen::VectorXd w_t = external(t);   // may throw: not inside the comma initialiser
+  return [&controllers, external](double t) -> Eigen::VectorXd {
+    const Eigen::VectorXd w_t = external(t);
+    Eigen::VectorXd u(controllers.held().size() + w_t.size());
     u << controllers.held(), w_t;
     return u;
   };
+}
 
-  Simulator simulator(WithHeldOutputs(plant, system.num_held), options);
-  HybridStatistics stats;
-  // The Simulator hands every event due at an instant the same t; the first of them samples
-  // y(t_k-) for all, before any changes h.
-  double sampled_at = std::numeric_limits<double>::quiet_NaN();
-  Eigen::VectorXd y_minus;
-  const auto sample_once = [&](double t, const Eigen::VectorXd& x) {
-    if (t == sampled_at) return;
-    sampled_at = t;
+// Each digital part as PeriodicEvents of `integrator` (a Simulator or a NonlinearSimulator),
+// which then stops and restarts at every instant. The integrator hands every event due at an
+// instant the same t; the first of them samples y(t_k-) = sampled_output(t, x) for all, before
+// any changes h.
+template <class Integrator>
+void AddDigitalEvents(
+    Integrator& integrator, const HybridSystem& system, const Clocks& clocks,
+    DigitalControllers& controllers,
+    std::function<Eigen::VectorXd(double t, const Eigen::VectorXd& x)> sampled_output,
+    HybridStatistics& stats) {
+  struct Sampled {
+    double at = std::numeric_limits<double>::quiet_NaN();
+    Eigen::VectorXd y_minus;
+  };
+  const auto sampled = std::make_shared<Sampled>();
+  const auto sample_once = [sampled, sampled_output, &stats](double t, const Eigen::VectorXd& x) {
+    if (t == sampled->at) return;
+    sampled->at = t;
     ++stats.sample_instants;
-    y_minus = plant.C * x + plant.D * input(t);
+    sampled->y_minus = sampled_output(t, x);
   };
   const auto add_event = [&](long long offset_ticks, long long period_ticks, auto action) {
     PeriodicEvent event;
     event.offset_s = static_cast<double>(offset_ticks) * clocks.tick_s;
     event.period_s = static_cast<double>(period_ticks) * clocks.tick_s;
-    event.update = [&, action](double t, Eigen::VectorXd& x) {
+    event.update = [sample_once, action](double t, Eigen::VectorXd& x) {
       sample_once(t, x);
       action();
     };
-    simulator.AddPeriodicEvent(std::move(event));
+    integrator.AddPeriodicEvent(std::move(event));
   };
   for (std::size_t j = 0; j < system.digital.size(); ++j) {
     const long long period = clocks.period_ticks[j], offset = clocks.offset_ticks[j];
     const long long delay = clocks.delay_ticks[j];
-    const auto sample = [&controllers, &y_minus, j] { controllers.Sample(j, y_minus); };
-    const auto release = [&controllers, j] { controllers.Release(j); };
+    DigitalControllers* parts = &controllers;
+    const auto sample = [parts, sampled, j] { parts->Sample(j, sampled->y_minus); };
+    const auto release = [parts, j] { parts->Release(j); };
     if (delay == period) {   // release o_{k-1}, then compute o_k, at the same instant
       add_event(offset, period, [=] { release(), sample(); });
       continue;
@@ -307,6 +317,22 @@ HybridStatistics SimulateWithCvode(const HybridSystem& system, const Clocks& clo
     add_event(offset, period, sample);
     if (delay > 0) add_event(offset + delay, period, release);
   }
+}
+
+HybridStatistics SimulateWithCvode(const HybridSystem& system, const Clocks& clocks,
+                                   const Eigen::VectorXd& x0, const InputFunction& w,
+                                   const SimulationOptions& options, OutputSink& sink) {
+  const StateSpace& plant = system.continuous;
+  DigitalControllers controllers(system, clocks);
+  const InputFunction input = HeldThenExternal(controllers, system, w);
+  Simulator simulator(WithHeldOutputs(plant, system.num_held), options);
+  HybridStatistics stats;
+  AddDigitalEvents(
+      simulator, system, clocks, controllers,
+      [&](double t, const Eigen::VectorXd& x) -> Eigen::VectorXd {
+        return plant.C * x + plant.D * input(t);
+      },
+      stats);
   stats.cvode = simulator.Run(x0, input, sink);
   stats.method = "cvode (" + stats.cvode.linear_solver + ")";
   return stats;
@@ -781,6 +807,45 @@ HybridStatistics SimulateHybrid(const HybridSystem& system, const Eigen::VectorX
           "SimulateHybrid: the exact method propagates w = 0 only; with an input function use "
           "HybridMethod::kCvode (or kAuto)");
   return SimulateExactly(system, clocks, x0, {}, options, sink);
+}
+
+HybridStatistics SimulateNonlinearHybrid(const HybridSystem& system,
+                                         const std::vector<ElementPlacement>& placements,
+                                         const Eigen::VectorXd& x0, const InputFunction& w,
+                                         const SimulationOptions& options, OutputSink& sink) {
+  const Clocks clocks = CheckedClocks(system);
+  const std::vector<std::string>& inputs = system.continuous.input_names;
+  for (const ElementPlacement& placement : placements) {
+    const auto driven = std::find(inputs.begin(), inputs.end(), placement.output);
+    RequireArgument(driven == inputs.end() || driven - inputs.begin() >= system.num_held,
+            "SimulateNonlinearHybrid: element '" + placement.element.name + "' drives '" +
+                placement.output +
+                "', an input the digital parts hold; open the loop downstream of the hold");
+  }
+  NonlinearSystem closed = PlaceElements(system.continuous, placements);
+  // The closed part's inputs are [h; w] again (the driven inputs removed), its outputs the
+  // continuous ones, which the parts sample.
+  HybridSystem closed_loop = system;
+  closed_loop.continuous = closed.linear;
+  const Eigen::Index p = closed.linear.num_outputs();
+  closed.linear = WithHeldOutputs(closed.linear, system.num_held);
+  closed.Dn.conservativeResize(p + system.num_held, Eigen::NoChange);
+  closed.Dn.bottomRows(system.num_held).setZero();
+  DigitalControllers controllers(closed_loop, clocks);
+  const InputFunction input = HeldThenExternal(controllers, closed_loop, w);
+  NonlinearSimulator simulator(std::move(closed), options);
+  HybridStatistics stats;
+  AddDigitalEvents(
+      simulator, closed_loop, clocks, controllers,
+      [&](double t, const Eigen::VectorXd& X) -> Eigen::VectorXd {
+        return simulator.Outputs(X, input(t)).head(p);
+      },
+      stats);
+  const NonlinearStatistics run = simulator.Run(x0, input, sink);
+  stats.cvode = run.solver;
+  stats.switches = run.switches;
+  stats.method = "cvode (" + stats.cvode.linear_solver + ")";
+  return stats;
 }
 
 namespace {

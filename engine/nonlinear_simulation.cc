@@ -386,6 +386,14 @@ void NonlinearSimulator::AddPeriodicEvent(PeriodicEvent event) {
 
 const NonlinearSystem& NonlinearSimulator::system() const { return impl_->system; }
 
+Eigen::VectorXd NonlinearSimulator::Outputs(const Eigen::VectorXd& X,
+                                            const Eigen::VectorXd& u) const {
+  const ElementLoop& loop = impl_->loop;
+  Eigen::VectorXd v = loop.Cw * X + loop.Dw * u;
+  for (Eigen::Index i = 0; i < v.size(); ++i) v[i] = loop.shapes[static_cast<std::size_t>(i)](v[i]);
+  return loop.C * X + loop.D * u + loop.Dv * v;
+}
+
 NonlinearStatistics NonlinearSimulator::Run(const Eigen::VectorXd& x0, const InputFunction& input,
                                             OutputSink& sink) {
   RequireArgument(x0.size() == impl_->system.num_states(),

@@ -132,6 +132,10 @@ class NonlinearSimulator {
 
   const NonlinearSystem& system() const;
 
+  // [y; n] at X and u (the elements evaluated on their shapes, as in any regime): what a
+  // periodic event's update needs to read the outputs, e.g. a digital part sampling y(t_k-).
+  Eigen::VectorXd Outputs(const Eigen::VectorXd& X, const Eigen::VectorXd& u) const;
+
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;

@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <ostream>
@@ -685,6 +686,147 @@ TEST(SampledDataSystem, RefusesCutsItCannotLift) {
   ExpectInvalidArgument([&] { DiscretizeSampledData(bad); },
                         "digital part 'slow': computation_delay_s must be in [0, period_s = "
                         "0.15]; found 0.2");
+}
+
+// Output instants that share no grid with the instants (0.03 s against 0.1 s): kCvode restarts
+// at each instant instead of superposing, and still follows the recursion.
+TEST(SimulateHybrid, CvodeWithoutACommonGridRestartsAtTheInstants) {
+  const ProportionalLag loop;
+  SimulationOptions options;
+  options.t_final = 0.99;
+  options.output_step = 0.03;
+  options.rtol = 1e-10;
+  options.atol = 1e-14;
+  Recording cvode, exact;
+  const Eigen::VectorXd x0 = Eigen::VectorXd::Constant(1, 1.0);
+  const HybridStatistics stats =
+      SimulateHybrid(loop.System(), x0, nullptr, options, cvode, HybridMethod::kCvode);
+  SimulateHybrid(loop.System(), x0, nullptr, options, exact, HybridMethod::kExact);
+  EXPECT_EQ(stats.method.find("exact hold"), std::string::npos) << stats.method;
+  EXPECT_GE(stats.cvode.periodic_instants, 10);
+  ASSERT_EQ(cvode.t.size(), exact.t.size());
+  double worst = 0.0;
+  for (std::size_t k = 0; k < cvode.t.size(); ++k)
+    worst = std::max(worst, std::abs(cvode.x[k][0] - exact.x[k][0]));
+  EXPECT_LT(worst, CvodeTolerance(options, 1.0, 10));
+}
+
+// --- Nonlinear elements in the sampled-data loop ---------------------------------------------
+
+// A digital part that samples the continuous output `sampled` and holds gain times it.
+DigitalPart SampledGain(double gain, int sampled, int num_outputs, double period_s) {
+  Eigen::MatrixXd sample = Eigen::MatrixXd::Zero(1, num_outputs);
+  sample(0, sampled) = 1.0;
+  return Part("computer", DigitalGain(gain), period_s, sample, Eigen::MatrixXd::Ones(1, 1));
+}
+
+// A rate-limited actuator (dr/dt = clamp(K (cmd - r), -R, R)) before a servo x' = a (r - x);
+// the command cmd = h is the computer's sample of a step w = A at t_w, between instants. After
+// the first instant t_0 >= t_w, r ramps at R until K (A - r) = R, at t_1 = t_0 + (A - R/K) / R,
+// then approaches A linearly: r = A - (R / K) e^(-K (t - t_1)).
+TEST(SimulateNonlinearHybrid, RateLimitedActuatorRampsThenRespondsLinearly) {
+  const double a = 30.0, A = 1.0, R = 2.0, K = 50.0, period = 0.01, t_w = 0.015, t_0 = 0.02;
+  HybridSystem system;
+  StateSpace& servo = system.continuous;
+  servo.A = Eigen::MatrixXd::Constant(1, 1, -a);
+  servo.B = (Eigen::MatrixXd(1, 3) << 0.0, 0.0, a).finished();    // inputs h, w, c
+  servo.C = (Eigen::MatrixXd(3, 1) << 1.0, 0.0, 0.0).finished();  // outputs x, ref, cmd
+  servo.D = Eigen::MatrixXd::Zero(3, 3);
+  servo.D(1, 1) = 1.0;   // ref = w
+  servo.D(2, 0) = 1.0;   // cmd = h
+  servo.input_names = {"h", "w", "c"};
+  servo.output_names = {"x", "ref", "cmd"};
+  system.num_held = 1;
+  system.digital.push_back(SampledGain(1.0, 1, 3, period));
+  SimulationOptions options;
+  options.t_final = 1.0;
+  options.output_step = 0.001;
+  options.rtol = 1e-10;
+  options.atol = 1e-12;
+  options.input_breakpoints_s = {t_w};
+  const InputFunction step = [&](double t) { return Eigen::VectorXd::Constant(1, t >= t_w ? A : 0.0); };
+  Recording rec;
+  const HybridStatistics stats = SimulateNonlinearHybrid(
+      system, {{RateLimit("rl", R, K), "cmd", "c"}}, Eigen::Vector2d::Zero(), step, options, rec);
+  const double t_1 = t_0 + (A - R / K) / R;
+  const auto r_exact = [&](double t) {
+    if (t < t_0) return 0.0;
+    if (t < t_1) return R * (t - t_0);
+    return A - R / K * std::exp(-K * (t - t_1));
+  };
+  ASSERT_EQ(rec.t.size(), 1001u);
+  double worst = 0.0;
+  for (std::size_t k = 0; k < rec.t.size(); ++k) {
+    worst = std::max(worst, std::abs(rec.x[k][1] - r_exact(rec.t[k])));
+    // y = [x, ref, cmd; h; n]: the element's output is its state.
+    ASSERT_EQ(rec.y[k].size(), 5);
+    EXPECT_EQ(rec.y[k][4], rec.x[k][1]);
+    EXPECT_EQ(rec.y[k][3], rec.t[k] >= t_0 - 1e-12 ? A : 0.0) << "t = " << rec.t[k];
+  }
+  EXPECT_LT(worst, 1e-7);
+  // The rate saturates at the first instant after the step and unsaturates at t_1.
+  ASSERT_EQ(stats.switches.size(), 2u);
+  EXPECT_NEAR(stats.switches[0].t_s, t_0, 1e-12);
+  EXPECT_EQ(stats.switches[0].piece, 1);
+  EXPECT_NEAR(stats.switches[1].t_s, t_1, 1e-9);
+  EXPECT_EQ(stats.switches[1].piece, 0);
+  EXPECT_EQ(stats.sample_instants, 101);
+}
+
+// The lag under sampled proportional control through a saturation of the held command:
+// n = clamp(-K x(t_k), -L, L) is constant over each hold, so x[k+1] = phi x[k] + gamma n[k].
+TEST(SimulateNonlinearHybrid, SaturatedHeldCommandFollowsTheClampedRecursion) {
+  const ProportionalLag loop;
+  const double limit = 0.2;
+  HybridSystem system;
+  StateSpace& lag = system.continuous;
+  lag.A = Eigen::MatrixXd::Constant(1, 1, -loop.a);
+  lag.B = (Eigen::MatrixXd(1, 2) << 0.0, loop.b).finished();   // inputs h, n
+  lag.C = (Eigen::MatrixXd(2, 1) << 1.0, 0.0).finished();      // outputs x, cmd
+  lag.D = (Eigen::MatrixXd(2, 2) << 0.0, 0.0, 1.0, 0.0).finished();
+  lag.input_names = {"h", "n"};
+  lag.output_names = {"x", "cmd"};
+  system.num_held = 1;
+  system.digital.push_back(SampledGain(-loop.gain, 0, 2, loop.period_s));
+  SimulationOptions options;
+  options.t_final = 1.5;
+  options.output_step = loop.period_s;
+  options.rtol = 1e-10;
+  options.atol = 1e-13;
+  Recording rec;
+  const HybridStatistics stats = SimulateNonlinearHybrid(
+      system, {{Saturation("sat", -limit, limit), "cmd", "n"}}, Eigen::VectorXd::Ones(1),
+      nullptr, options, rec);
+  ASSERT_EQ(rec.t.size(), 16u);
+  double x = 1.0, worst = 0.0;
+  int saturated_holds = 0;
+  for (std::size_t k = 0; k < rec.t.size(); ++k) {
+    const double h = -loop.gain * x, n = std::clamp(h, -limit, limit);
+    worst = std::max(worst, std::abs(rec.x[k][0] - x));
+    EXPECT_NEAR(rec.y[k][2], h, 1e-8);   // the held output
+    EXPECT_NEAR(rec.y[k][3], n, 1e-8);   // the saturation's output
+    saturated_holds += n != h;
+    x = loop.phi() * x + loop.gamma() * n;
+  }
+  EXPECT_LT(worst, 1e-8);
+  // x = 1 starts saturated (K x = 0.5 > L) and leaves saturation below x = L / K = 0.4.
+  EXPECT_GE(saturated_holds, 3);
+  ASSERT_EQ(stats.switches.size(), 1u);
+  EXPECT_EQ(stats.switches[0].piece, 0);
+}
+
+TEST(SimulateNonlinearHybrid, RefusesAnElementOnAHeldInput) {
+  const ProportionalLag loop;
+  HybridSystem system = loop.System();
+  system.continuous.input_names = {"h"};
+  system.continuous.output_names = {"x"};
+  Recording rec;
+  ExpectInvalidArgument(
+      [&] {
+        SimulateNonlinearHybrid(system, {{Saturation("sat", -1, 1), "x", "h"}},
+                                Eigen::VectorXd::Zero(1), nullptr, SimulationOptions{}, rec);
+      },
+      "element 'sat' drives 'h', an input the digital parts hold");
 }
 
 }  // namespace
