@@ -873,8 +873,10 @@ void CheckExosystem(const Exosystem& exosystem, int num_external) {
   }
 }
 
-// The continuous part with the exosystem inside: states [x; xi], inputs the held h only.
-HybridSystem WithExosystem(const HybridSystem& system, const Exosystem& exosystem) {
+}  // namespace
+
+HybridSystem DrivenByExosystem(const HybridSystem& system, const Exosystem& exosystem) {
+  CheckExosystem(exosystem, system.continuous.num_inputs() - system.num_held);
   const StateSpace& plant = system.continuous;
   const Eigen::Index n = plant.num_states(), q = exosystem.S.rows();
   const int num_external = plant.num_inputs() - system.num_held;
@@ -893,6 +895,8 @@ HybridSystem WithExosystem(const HybridSystem& system, const Exosystem& exosyste
   augmented.input_names.clear();
   return driven;
 }
+
+namespace {
 
 // Passes the head (x without xi) of each state sample on.
 class StateHeadSink : public OutputSink {
@@ -918,8 +922,7 @@ HybridStatistics SimulateHybridExactly(const HybridSystem& system, const Eigen::
   RequireArgument(x0.size() == system.continuous.num_states(),
           "SimulateHybridExactly: x0 has " + ToText(x0.size()) + " entries, the continuous part " +
               ToText(system.continuous.num_states()) + " states");
-  CheckExosystem(exosystem, system.continuous.num_inputs() - system.num_held);
-  const HybridSystem driven = WithExosystem(system, exosystem);
+  const HybridSystem driven = DrivenByExosystem(system, exosystem);
   Eigen::VectorXd start(x0.size() + exosystem.initial.size());
   start << x0, exosystem.initial;
   StateHeadSink head(sink, x0.size());

@@ -41,7 +41,8 @@
 //    One exponential per distinct d: with commensurate grids two (the sample step and the
 //    output step), otherwise also one per distinct offset of a first output after an instant.
 //    Each d is rounded to tau 2^-40 (a time error of ~1e-14 tau: relative errors ~|A| 1e-14 tau).
-//    Only for w = 0 (no input function).
+//    Only for w = 0 (no input function); an input given by an exosystem is exact too
+//    (SimulateHybridExactly below).
 //  - kAuto: kExact without an input function, kCvode with one.
 // Why (tools/bench/bench_hybrid.cc: 102 states, 1-50 Hz modes, a 100 Hz controller, 10 s): to
 // reach 1e-6 relative at the instants CVODE restarted at every sample took 43-67 steps per
@@ -159,6 +160,11 @@ struct Exosystem {
 HybridStatistics SimulateHybridExactly(const HybridSystem& system, const Eigen::VectorXd& x0,
                                        const Exosystem& exosystem,
                                        const SimulationOptions& options, OutputSink& sink);
+
+// The loop with the exosystem inside its continuous part: states [x; xi], inputs the held h
+// only, outputs C x + D_w G xi + D_h h (what SimulateHybridExactly propagates; with
+// DiscretizeSampledData, the driven loop's frame recursion). Sizes checked as there.
+HybridSystem DrivenByExosystem(const HybridSystem& system, const Exosystem& exosystem);
 
 // The sampled-data loop as one discrete LTI system over its frame: the least common multiple
 // of the parts' periods (one period when they are equal), frame-lifted by composing the events

@@ -475,12 +475,16 @@ StateSpace ClosedLoopBuilder::Build(const StateSpace& plant, const FlightConditi
                                 "' is digital: the loop is a sampled-data system "
                                 "(ClosedLoopBuilder::BuildHybrid)");
   }
-  ContinuousLoop loop = ContinuousPart(plant, condition, options.gain_multipliers);
+  return Opened(ContinuousPart(plant, condition, options.gain_multipliers), options.open_at);
+}
+
+StateSpace ClosedLoopBuilder::Opened(const ContinuousLoop& loop,
+                                     const std::vector<std::string>& open_at) const {
   const InterconnectionSpec& spec = loop.spec;
-  if (options.open_at.empty()) return Interconnect(spec);
+  if (open_at.empty()) return Interconnect(spec);
 
   std::vector<std::string> cuts;
-  for (const std::string& cut : options.open_at) {
+  for (const std::string& cut : open_at) {
     const int index = SurfaceOfTarget(cut, structure_);
     if (index < 0) {
       for (const auto& [segment, list] : loop.requests) {
@@ -503,18 +507,19 @@ StateSpace ClosedLoopBuilder::Build(const StateSpace& plant, const FlightConditi
   }
   StateSpace result = InterconnectOpenAt(spec, cuts);
   for (std::size_t i = 0; i < cuts.size(); ++i) {
-    result.input_names[spec.external_inputs.size() + i] = options.open_at[i];
-    result.output_names[spec.outputs.size() + i] = options.open_at[i];
+    result.input_names[spec.external_inputs.size() + i] = open_at[i];
+    result.output_names[spec.outputs.size() + i] = open_at[i];
   }
   return result;
 }
 
 HybridSystem ClosedLoopBuilder::BuildHybrid(const StateSpace& plant,
                                             const FlightCondition& condition,
-                                            const GainMultipliers& multipliers) const {
+                                            const GainMultipliers& multipliers,
+                                            const std::vector<std::string>& open_at) const {
   const ContinuousLoop loop = ContinuousPart(plant, condition, multipliers);
   HybridSystem hybrid;
-  hybrid.continuous = Interconnect(loop.spec);
+  hybrid.continuous = Opened(loop, open_at);
   hybrid.num_held = static_cast<int>(loop.held.size());
   for (int i = 0; i < static_cast<int>(fcs_.segments.size()); ++i) {
     const Segment& segment = fcs_.segments[i];

@@ -140,10 +140,14 @@ class ClosedLoopBuilder {
   // segment samples every plant output) and then Build's outputs; each digital segment is a
   // DigitalPart with its discrete realisation. A digital segment that reads another digital
   // segment's output samples the held value, i.e. sees it one sample late, as two computers
-  // exchanging data do. std::invalid_argument when there is no digital segment, or a surface
-  // derivative would have to come from a held output.
+  // exchanging data do. open_at cuts the continuous part as Build does (an input "<cut>" after
+  // the external inputs, an output "<cut>" after the others), e.g. for a nonlinear element
+  // between a held command and an analog actuator; a cut at a held output itself is refused
+  // (it is no signal of the continuous part). std::invalid_argument when there is no digital
+  // segment, or a surface derivative would have to come from a held output.
   HybridSystem BuildHybrid(const StateSpace& plant, const FlightCondition& condition,
-                           const GainMultipliers& multipliers = {}) const;
+                           const GainMultipliers& multipliers = {},
+                           const std::vector<std::string>& open_at = {}) const;
 
  private:
   struct ContinuousLoop {
@@ -154,6 +158,9 @@ class ClosedLoopBuilder {
   };
   ContinuousLoop ContinuousPart(const StateSpace& plant, const FlightCondition& condition,
                                 const GainMultipliers& multipliers) const;
+
+  // The continuous loop's interconnection, opened at the cuts (Build's and BuildHybrid's).
+  StateSpace Opened(const ContinuousLoop& loop, const std::vector<std::string>& open_at) const;
 
   StateSpace ReducedPlant(const StateSpace& plant, std::vector<std::vector<int>>* needed) const;
 

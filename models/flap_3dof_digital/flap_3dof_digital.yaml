@@ -134,6 +134,19 @@ analyses:
       output_step: 0.001
       gusts:
         - {input: wg, shape: one_minus_cosine, amplitude: 5, start: 0.02, gradient_length: 20}
+    # The same gust with the actuator's command rate-limited to 0.1 rad/s between the computer's
+    # held output and the servo (bandwidth 1000 rad/s, as models/flap_3dof_fss): the loop is
+    # opened at actuator.cmd and closed through the limit; CVODE stops at the 10 ms instants
+    # and at every switch of the limit.
+    - name: "gust_rate_limited"
+      fit: "roger"
+      velocity: 250
+      duration: 1.0
+      output_step: 0.001
+      nonlinear:
+        - {type: rate_limit, at: actuator.cmd, max_rate: 0.1, bandwidth: 1000}
+      gusts:
+        - {input: wg, shape: one_minus_cosine, amplitude: 5, start: 0.02, gradient_length: 20}
   # CS/FAR 25.341 gradient lengths 30 to 350 ft through the sampled loop at 250 m/s.
   gust_sweeps:
     - name: "cs25_341_closed_loop"

@@ -688,6 +688,44 @@ TEST(SampledDataSystem, RefusesCutsItCannotLift) {
                         "0.15]; found 0.2");
 }
 
+// Two independent routes for a driven loop (two parts, one with a one-sample delay): CVODE by
+// superposition with w(t) = sin(5 t) + a step at 0.137 s (a breakpoint between instants), and
+// the exact propagation with w's exosystem [sin; cos; step], reset at the step.
+TEST(SimulateHybrid, SuperposedCvodeAgreesWithTheExosystemOnADrivenLoop) {
+  const HybridSystem system = OscillatorsUnderDigitalControl();
+  const double omega = 5.0, t_step = 0.137;
+  Exosystem exo;
+  exo.S = Eigen::MatrixXd::Zero(3, 3);
+  exo.S(0, 1) = omega;
+  exo.S(1, 0) = -omega;
+  exo.G = (Eigen::MatrixXd(1, 3) << 1.0, 0.0, 1.0).finished();
+  exo.initial = Eigen::Vector3d(0.0, 1.0, 0.0);
+  exo.resets = {{t_step, Eigen::Vector3d(std::sin(omega * t_step), std::cos(omega * t_step), 1.0)}};
+  SimulationOptions options;
+  options.t_final = 1.0;
+  options.output_step = 0.01;
+  options.rtol = 1e-10;
+  options.atol = 1e-14;
+  options.input_breakpoints_s = {t_step};
+  const Eigen::Vector4d x0(0.1, -0.05, 0.0, 0.2);
+  Recording cvode, exact;
+  const InputFunction w = [&](double t) {
+    return Eigen::VectorXd::Constant(1, std::sin(omega * t) + (t >= t_step ? 1.0 : 0.0));
+  };
+  const HybridStatistics stats =
+      SimulateHybrid(system, x0, w, options, cvode, HybridMethod::kCvode);
+  EXPECT_NE(stats.method.find("exact hold"), std::string::npos) << stats.method;
+  SimulateHybridExactly(system, x0, exo, options, exact);
+  ASSERT_EQ(cvode.t.size(), exact.t.size());
+  double worst = 0.0, max_state = 0.0;
+  for (std::size_t k = 0; k < exact.t.size(); ++k) {
+    worst = std::max(worst, (cvode.x[k] - exact.x[k]).cwiseAbs().maxCoeff());
+    worst = std::max(worst, (cvode.y[k] - exact.y[k]).cwiseAbs().maxCoeff());
+    max_state = std::max(max_state, exact.x[k].cwiseAbs().maxCoeff());
+  }
+  EXPECT_LT(worst, CvodeTolerance(options, max_state, 50)) << "max |x| " << max_state;
+}
+
 // Output instants that share no grid with the instants (0.03 s against 0.1 s): kCvode restarts
 // at each instant instead of superposing, and still follows the recursion.
 TEST(SimulateHybrid, CvodeWithoutACommonGridRestartsAtTheInstants) {

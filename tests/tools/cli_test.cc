@@ -251,6 +251,15 @@ TEST_F(CliTest, ShippedDigitalModelConfirmsItsZPlaneFlutterByHybridTimeHistory) 
   const double multiplier = NumberAfter(out, "gain root locus gain_at_300", "multiplier ");
   const double gain_margin_db = NumberAfter(out, "    300.0000  control.cmd  stable", "stable");
   EXPECT_NEAR(gain_margin_db, 20.0 * std::log10(multiplier), 0.006) << out;  // 2 printed decimals
+  // The rate-limited actuator behind the computer: the gust drives the held command's steps
+  // into the 0.1 rad/s limit, which switches (and the CVODE run stops at each switch).
+  const std::size_t limited = out.find("simulation gust_rate_limited");
+  ASSERT_NE(limited, std::string::npos) << out;
+  const std::string line = out.substr(limited, out.find('\n', limited) - limited);
+  const std::size_t end = line.find(" element switches");
+  ASSERT_NE(end, std::string::npos) << line;
+  const std::size_t begin = line.rfind(", ", end) + 2;
+  EXPECT_GE(std::stoi(line.substr(begin, end - begin)), 2) << line;
 }
 
 // adam verify on TS-HP: four crossings (flutter and divergence of two fits), each simulated at

@@ -11,8 +11,11 @@
 // T = Q diag(s) (Q orthogonal, s in [0.5, 2]), so A is full; B (2 held inputs) and C (2
 // sensors) random. Controller: 100 Hz, a random 4-state discrete system (spectral radius 0.5)
 // from the 2 sensors to the 2 held inputs, its C and D scaled down until the sampled loop's
-// spectral radius is below 1 - 1e-4 (stable, still lightly damped). Initial condition response
-// (w = 0), so the recursion is exact. Outputs every output_step_s (default the sample period,
+// spectral radius is below 1 - 1e-4 (stable, still lightly damped). Two runs: the initial
+// condition response (w = 0), and the same loop driven by w = sin(2 pi 3 t) on a third plant
+// input (exact: SimulateHybridExactly with the sine's exosystem; cvode: w as an input function),
+// whose reference is the frame recursion of the loop with the exosystem inside
+// (DrivenByExosystem), so both references are exact. Outputs every output_step_s (default the sample period,
 // so that both methods store the same 1,001 samples); each timed run stores every state sample.
 #include <algorithm>
 #include <chrono>
@@ -100,12 +103,13 @@ using adam::bench::BestOf;
 using adam::bench::StateStore;
 using adam::bench::Timing;
 
-void RunRecursion(const adam::SampledDataSystem& loop, const Eigen::VectorXd& x0,
+// z0 = [start; 0]; out keeps the first out.rows() entries of each z.
+void RunRecursion(const adam::SampledDataSystem& loop, const Eigen::VectorXd& start,
                   Eigen::MatrixXd& out) {
   Eigen::VectorXd z = Eigen::VectorXd::Zero(loop.system.A.rows()), next(z.size());
-  z.head(x0.size()) = x0;
+  z.head(start.size()) = start;
   for (Eigen::Index k = 0; k < out.cols(); ++k) {
-    out.col(k) = z.head(x0.size());
+    out.col(k) = z.head(out.rows());
     next.noalias() = loop.system.A * z;
     z.swap(next);
   }
@@ -117,6 +121,27 @@ struct Case {
   adam::LinearSolverKind solver;
   double rtol;
 };
+
+// The driven variant: a third plant input (random B column, no feedthrough) carrying
+// w = sin(omega t), from the rotation exosystem [sin; cos]' = [0 omega; -omega 0] [sin; cos].
+constexpr double kDrivingFrequency = 2 * kPi * 3.0;   // rad/s, between the plant's modes
+
+adam::HybridSystem WithDrivenInput(adam::HybridSystem system, std::mt19937& rng) {
+  adam::StateSpace& plant = system.continuous;
+  plant.B.conservativeResize(Eigen::NoChange, kHeld + 1);
+  plant.B.col(kHeld) = Gaussian(plant.num_states(), 1, rng);
+  plant.D.conservativeResize(Eigen::NoChange, kHeld + 1);
+  plant.D.col(kHeld).setZero();
+  return system;
+}
+
+adam::Exosystem SineExosystem() {
+  adam::Exosystem sine;
+  sine.S = (Eigen::MatrixXd(2, 2) << 0.0, kDrivingFrequency, -kDrivingFrequency, 0.0).finished();
+  sine.G = (Eigen::MatrixXd(1, 2) << 1.0, 0.0).finished();
+  sine.initial = Eigen::Vector2d(0.0, 1.0);
+  return sine;
+}
 
 std::vector<Case> Cases(const std::string& rtol_list) {
   std::vector<Case> cases;
@@ -147,8 +172,6 @@ int main(int argc, char** argv) {
   const adam::HybridSystem system = MakeLoop(states, rng);
   Eigen::VectorXd x0 = 0.01 * Gaussian(states, 1, rng);
 
-  adam::SampledDataSystem loop;
-  const Timing discretise = BestOf(1, [&] { loop = adam::DiscretizeSampledData(system); });
   const auto num_samples = static_cast<Eigen::Index>(std::floor(t_final / kPeriod + 1e-9)) + 1;
   const auto num_outputs = static_cast<Eigen::Index>(std::floor(t_final / output_step + 1e-9)) + 1;
   const auto outputs_per_sample = static_cast<Eigen::Index>(std::llround(kPeriod / output_step));
@@ -156,53 +179,78 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "output_step_s must divide the sample period %g s\n", kPeriod);
     return 2;
   }
-  Eigen::MatrixXd reference(states, num_samples);
-  const Timing recursion = BestOf(repetitions, [&] { RunRecursion(loop, x0, reference); });
-  const double scale = reference.cwiseAbs().maxCoeff();
-  std::printf("model: %d states, %d-state controller at %g Hz (loop spectral radius %.6f), "
-              "%.3g s, %ld samples, %ld outputs, best of %d\n",
-              states, kControllerStates, 1.0 / kPeriod, SpectralRadius(loop.system.A), t_final,
-              long(num_samples), long(num_outputs), repetitions);
-  std::printf("recursion: cpu %.4f s, wall %.4f s (%ld products of %ldx%ld; loop "
-              "discretisation cpu %.4f s once)\n",
-              recursion.cpu_s, recursion.wall_s, long(num_samples),
-              long(loop.system.A.rows()), long(loop.system.A.rows()), discretise.cpu_s);
-  // ratio: against the recursion's stepping alone; ratio_s: against the recursion with its
-  // loop discretisation, as each method's time includes its own set-up (exponential, modal
-  // decomposition).
-  const double recursion_with_setup_s = recursion.cpu_s + discretise.cpu_s;
-  std::printf("%-6s %-6s %6s %8s %8s %7s %7s %7s %7s %6s %7s %6s %5s %9s\n", "method",
-              "solver", "rtol", "cpu_s", "wall_s", "ratio", "ratio_s", "ratio_w", "steps",
-              "st/smp", "nfe", "nsetup", "nexp", "max_err");
-  for (const Case& c : Cases(rtol_list)) {
-    adam::SimulationOptions options;
-    options.t_final = t_final;
-    options.output_step = output_step;
-    options.rtol = c.method == adam::HybridMethod::kExact ? 1e-8 : c.rtol;
-    options.atol = options.rtol * 1e-4 * scale;
-    options.linear_solver = c.solver;
-    StateStore store;
-    store.x.resize(states, num_outputs);
-    adam::HybridStatistics stats;
-    const Timing run = BestOf(repetitions, [&] {
-      store.count = 0;
-      stats = adam::SimulateHybrid(system, x0, nullptr, options, store, c.method);
+  const adam::HybridSystem driven = WithDrivenInput(system, rng);
+  const adam::Exosystem sine = SineExosystem();
+  const adam::InputFunction sine_input = [](double t) {
+    return Eigen::VectorXd::Constant(1, std::sin(kDrivingFrequency * t));
+  };
+  for (const bool is_driven : {false, true}) {
+    // The reference: the frame recursion of the loop (driven: with the exosystem inside).
+    adam::SampledDataSystem loop;
+    const Timing discretise = BestOf(1, [&] {
+      loop = adam::DiscretizeSampledData(is_driven ? adam::DrivenByExosystem(driven, sine)
+                                                   : system);
     });
-    double max_error = 0.0;
-    for (Eigen::Index k = 0; k < num_samples; ++k) {
-      const auto at_instant = store.x.col(k * outputs_per_sample);
-      max_error = std::max(max_error, (at_instant - reference.col(k)).cwiseAbs().maxCoeff());
+    Eigen::VectorXd start = x0;
+    if (is_driven) {
+      start.conservativeResize(states + 2);
+      start.tail(2) = sine.initial;
     }
-    const bool exact = c.method == adam::HybridMethod::kExact;
-    char rtol_text[16] = "-";
-    if (!exact) std::snprintf(rtol_text, sizeof rtol_text, "%.0e", c.rtol);
-    std::printf("%-6s %-6s %6s %8.4f %8.4f %7.1f %7.1f %7.1f %7ld %6.1f %7ld %6ld %5ld %9.2e\n",
-                c.label.c_str(), exact ? "-" : stats.cvode.linear_solver.c_str(),
-                rtol_text, run.cpu_s, run.wall_s, run.cpu_s / recursion.cpu_s,
-                run.cpu_s / recursion_with_setup_s, run.wall_s / recursion.wall_s,
-                stats.cvode.steps, double(stats.cvode.steps) / double(num_samples - 1),
-                stats.cvode.rhs_evals, stats.cvode.linear_setups, stats.exponentials,
-                max_error / scale);
+    Eigen::MatrixXd reference(states, num_samples);
+    const Timing recursion = BestOf(repetitions, [&] { RunRecursion(loop, start, reference); });
+    const double scale = reference.cwiseAbs().maxCoeff();
+    std::printf("\n%s model: %d states, %d-state controller at %g Hz (loop spectral radius "
+                "%.6f), %.3g s, %ld samples, %ld outputs, best of %d\n",
+                is_driven ? "driven (w = sin 3 Hz t)" : "free", states, kControllerStates,
+                1.0 / kPeriod, SpectralRadius(loop.system.A), t_final, long(num_samples),
+                long(num_outputs), repetitions);
+    std::printf("recursion: cpu %.4f s, wall %.4f s (%ld products of %ldx%ld; loop "
+                "discretisation cpu %.4f s once)\n",
+                recursion.cpu_s, recursion.wall_s, long(num_samples),
+                long(loop.system.A.rows()), long(loop.system.A.rows()), discretise.cpu_s);
+    // ratio: against the recursion's stepping alone; ratio_s: against the recursion with its
+    // loop discretisation, as each method's time includes its own set-up (exponential, modal
+    // decomposition).
+    const double recursion_with_setup_s = recursion.cpu_s + discretise.cpu_s;
+    std::printf("%-6s %-6s %6s %8s %8s %7s %7s %7s %7s %6s %7s %6s %5s %9s\n", "method",
+                "solver", "rtol", "cpu_s", "wall_s", "ratio", "ratio_s", "ratio_w", "steps",
+                "st/smp", "nfe", "nsetup", "nexp", "max_err");
+    for (const Case& c : Cases(rtol_list)) {
+      adam::SimulationOptions options;
+      options.t_final = t_final;
+      options.output_step = output_step;
+      options.rtol = c.method == adam::HybridMethod::kExact ? 1e-8 : c.rtol;
+      options.atol = options.rtol * 1e-4 * scale;
+      options.linear_solver = c.solver;
+      StateStore store;
+      store.x.resize(states, num_outputs);
+      adam::HybridStatistics stats;
+      const Timing run = BestOf(repetitions, [&] {
+        store.count = 0;
+        if (!is_driven) {
+          stats = adam::SimulateHybrid(system, x0, nullptr, options, store, c.method);
+        } else if (c.method == adam::HybridMethod::kExact) {
+          stats = adam::SimulateHybridExactly(driven, x0, sine, options, store);
+        } else {
+          stats = adam::SimulateHybrid(driven, x0, sine_input, options, store, c.method);
+        }
+      });
+      double max_error = 0.0;
+      for (Eigen::Index k = 0; k < num_samples; ++k) {
+        const auto at_instant = store.x.col(k * outputs_per_sample);
+        max_error = std::max(max_error, (at_instant - reference.col(k)).cwiseAbs().maxCoeff());
+      }
+      const bool exact = c.method == adam::HybridMethod::kExact;
+      char rtol_text[16] = "-";
+      if (!exact) std::snprintf(rtol_text, sizeof rtol_text, "%.0e", c.rtol);
+      std::printf("%-6s %-6s %6s %8.4f %8.4f %7.1f %7.1f %7.1f %7ld %6.1f %7ld %6ld %5ld %9.2e\n",
+                  c.label.c_str(), exact ? "-" : stats.cvode.linear_solver.c_str(), rtol_text,
+                  run.cpu_s, run.wall_s, run.cpu_s / recursion.cpu_s,
+                  run.cpu_s / recursion_with_setup_s, run.wall_s / recursion.wall_s,
+                  stats.cvode.steps, double(stats.cvode.steps) / double(num_samples - 1),
+                  stats.cvode.rhs_evals, stats.cvode.linear_setups, stats.exponentials,
+                  max_error / scale);
+    }
   }
   return 0;
 }

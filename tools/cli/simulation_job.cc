@@ -480,6 +480,88 @@ NonlinearElement MakeElement(const ElementSpec& spec) {
   throw std::logic_error("MakeElement: unknown ElementType");
 }
 
+// The deck's elements at their cuts, one element per cut: each reads the upstream side of its
+// cut and drives the downstream side.
+struct ElementCuts {
+  std::vector<std::string> cuts;
+  std::vector<ElementPlacement> placements;
+};
+
+ElementCuts CutsOf(const SimulationSpec& spec) {
+  ElementCuts result;
+  for (const ElementSpec& e : spec.nonlinear) {
+    if (std::find(result.cuts.begin(), result.cuts.end(), e.at) != result.cuts.end()) {
+      throw std::invalid_argument("simulation '" + spec.name + "': two elements at '" + e.at +
+                                  "'; one element per loop cut");
+    }
+    result.cuts.push_back(e.at);
+    result.placements.push_back({MakeElement(e), e.at, e.at});
+  }
+  return result;
+}
+
+// The states and outputs the sink sees beyond the linear part's: a state per rate limit
+// ("<element>.state", after the others) and an output per element.
+void AppendElementNames(const std::vector<ElementPlacement>& placements,
+                        std::vector<std::string>& states, std::vector<std::string>& outputs) {
+  for (const ElementPlacement& p : placements) {
+    if (p.element.is_rate_limit()) states.push_back(p.element.name + ".state");
+  }
+  for (const ElementPlacement& p : placements) outputs.push_back(p.element.name);
+}
+
+void ReportNonlinearResponse(const SimulationSpec& spec, double velocity,
+                             const std::string& solver, std::size_t switches,
+                             const IdentificationTee& tee, const Deck& deck, std::ostream& out) {
+  out << "simulation " << spec.name << ": V = " << velocity << " "
+      << deck.plant.units.velocity() << ", " << solver << ", " << switches
+      << " element switches\n";
+  if (tee.Samples().rows() >= kMinimumFreeSamples) {
+    out << "  " << deck.plant.structure.coordinates.front() << ": "
+        << AssessOscillation(tee.Samples().col(0), spec.output_step).Describe() << "\n";
+  }
+}
+
+// A sampled-data loop with nonlinear elements: the continuous part opened at each element's
+// cut and closed through the element, the digital segments sampling the elements' outputs
+// (engine/hybrid_simulation.h SimulateNonlinearHybrid), CVODE stopping at every sample instant
+// and every switch. Outputs: the continuous part's, the held digital outputs, the elements'.
+void RunSampledNonlinearSimulation(const Deck& deck, const SimulationSpec& spec,
+                                   const JobFit& fit, const FlightCondition& condition,
+                                   const ClosedLoopBuilder& builder, ResultFile& file,
+                                   std::ostream& out) {
+  const ElementCuts elements = CutsOf(spec);
+  const HybridSystem hybrid = builder.BuildHybrid(
+      BuildAeroelasticStateSpace(deck.plant.structure, deck.plant.reference, fit.named.fit,
+                                 condition),
+      condition, {}, elements.cuts);
+  std::vector<std::string> states = hybrid.continuous.state_names;
+  std::vector<std::string> outputs = HybridOutputNames(hybrid);
+  AppendElementNames(elements.placements, states, outputs);
+  const GustVelocities gusts = DiscreteGustVelocities(spec, condition.velocity);
+  outputs.insert(outputs.end(), gusts.names.begin(), gusts.names.end());
+  StateSpace named = hybrid.continuous;
+  named.state_names = states;
+  TimeHistoryWriter writer = file.StartTimeHistory(HistoryOf(
+      spec, fit.named.name, condition.velocity, condition.density, named, outputs, deck.plant));
+  // The external inputs the elements leave: those after the held and before the cuts'.
+  const auto& inputs_of = hybrid.continuous.input_names;
+  const CommandInputs inputs = MakeCommandInputs(
+      spec, {inputs_of.begin() + hybrid.num_held,
+             inputs_of.end() - static_cast<std::ptrdiff_t>(elements.cuts.size())},
+      condition.velocity);
+  IdentificationTee tee(writer, deck.plant.structure.num_structural(), inputs.end_s, gusts);
+  SimulationOptions options = ToSimulationOptions(spec);
+  options.input_breakpoints_s = inputs.breakpoints_s;
+  Eigen::VectorXd x0 = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(states.size()));
+  x0.head(hybrid.continuous.num_states()) = InitialState(hybrid.continuous, spec, "plant.");
+  HybridStatistics stats = SimulateNonlinearHybrid(hybrid, elements.placements, x0,
+                                                   inputs.function, options, tee);
+  writer.Finish(stats.cvode);
+  ReportNonlinearResponse(spec, condition.velocity, DescribeSolver(stats.cvode),
+                          stats.switches.size(), tee, deck, out);
+}
+
 // A closed loop with nonlinear elements: opened at each element's cut and closed through the
 // element (engine/nonlinear_simulation.h), CVODE stopping at every switch. The response is
 // assessed as a limit cycle, a decaying or a growing oscillation of the first coordinate.
@@ -487,27 +569,16 @@ void RunNonlinearSimulation(const Deck& deck, const SimulationSpec& spec, const 
                             const FlightCondition& condition, const ClosedLoopBuilder& builder,
                             ResultFile& file, std::ostream& out) {
   if (builder.fcs().sampled_data()) {
-    throw std::invalid_argument("simulation '" + spec.name +
-                                "': nonlinear elements in a loop with digital segments are not "
-                                "supported yet");
+    RunSampledNonlinearSimulation(deck, spec, fit, condition, builder, file, out);
+    return;
   }
+  const ElementCuts elements = CutsOf(spec);
   ClosedLoopOptions open;
-  std::vector<ElementPlacement> placements;
-  for (const ElementSpec& e : spec.nonlinear) {
-    if (std::find(open.open_at.begin(), open.open_at.end(), e.at) != open.open_at.end()) {
-      throw std::invalid_argument("simulation '" + spec.name + "': two elements at '" + e.at +
-                                  "'; one element per loop cut");
-    }
-    open.open_at.push_back(e.at);
-    placements.push_back({MakeElement(e), e.at, e.at});
-  }
+  open.open_at = elements.cuts;
   const StateSpace loop = BuildClosedLoop(deck.plant, fit.named.fit, builder, condition, open);
-  NonlinearSystem closed = PlaceElements(loop, placements);
+  NonlinearSystem closed = PlaceElements(loop, elements.placements);
   std::vector<std::string> states = loop.state_names, outputs = loop.output_names;
-  for (const NonlinearElement& element : closed.elements) {
-    if (element.is_rate_limit()) states.push_back(element.name + ".state");
-    outputs.push_back(element.name);
-  }
+  AppendElementNames(elements.placements, states, outputs);
   const GustVelocities gusts = DiscreteGustVelocities(spec, condition.velocity);
   outputs.insert(outputs.end(), gusts.names.begin(), gusts.names.end());
   StateSpace named = closed.linear;
@@ -525,13 +596,8 @@ void RunNonlinearSimulation(const Deck& deck, const SimulationSpec& spec, const 
   NonlinearSimulator simulator(std::move(closed), options);
   const NonlinearStatistics stats = simulator.Run(x0, inputs.function, tee);
   writer.Finish(stats.solver);
-  out << "simulation " << spec.name << ": V = " << condition.velocity << " "
-      << deck.plant.units.velocity() << ", " << DescribeSolver(stats.solver) << ", "
-      << stats.switches.size() << " element switches\n";
-  if (tee.Samples().rows() >= kMinimumFreeSamples) {
-    out << "  " << deck.plant.structure.coordinates.front() << ": "
-        << AssessOscillation(tee.Samples().col(0), spec.output_step).Describe() << "\n";
-  }
+  ReportNonlinearResponse(spec, condition.velocity, DescribeSolver(stats.solver),
+                          stats.switches.size(), tee, deck, out);
 }
 
 // The simulated LTI system: the closed loop (opened at `open_at`), or the plant alone with its
