@@ -232,7 +232,7 @@ double NumberAfter(const std::string& text, const std::string& anchor, const std
 
 // The shipped digital model end to end, with two checks that are independent computations:
 // - the hybrid CVODE time histories 2 % below and above the z-plane flutter speed grow at the
-//   rate ln|z| / T of the critical z-root, within the 2 % (measured: 2e-6 %);
+//   rate ln|z| / T of the critical z-root, within the 2 % (measured: 1e-5 %);
 // - the gain margin at 300 m/s, from the sampled loop's frequency response at z = 1, is the
 //   critical multiplier of the z-plane gain root locus at the same speed, 20 log10(m) dB.
 TEST_F(CliTest, ShippedDigitalModelConfirmsItsZPlaneFlutterByHybridTimeHistory) {
