@@ -382,6 +382,16 @@ TEST(SimulateHybrid, ExternalInputGoesThroughCvodeAndIntoTheSamples) {
   EXPECT_LT(worst, CvodeTolerance(options, 1.0, 10));
 }
 
+// Options with the time grid and CVODE's tolerances.
+SimulationOptions OptionsOf(double t_final, double output_step, double rtol, double atol) {
+  SimulationOptions options;
+  options.t_final = t_final;
+  options.output_step = output_step;
+  options.rtol = rtol;
+  options.atol = atol;
+  return options;
+}
+
 // The lag with an external input on its state (b_w = 1, no feedthrough).
 HybridSystem DrivenLag(const ProportionalLag& loop) {
   HybridSystem system = loop.System();
@@ -701,11 +711,7 @@ TEST(SimulateHybrid, SuperposedCvodeAgreesWithTheExosystemOnADrivenLoop) {
   exo.G = (Eigen::MatrixXd(1, 3) << 1.0, 0.0, 1.0).finished();
   exo.initial = Eigen::Vector3d(0.0, 1.0, 0.0);
   exo.resets = {{t_step, Eigen::Vector3d(std::sin(omega * t_step), std::cos(omega * t_step), 1.0)}};
-  SimulationOptions options;
-  options.t_final = 1.0;
-  options.output_step = 0.01;
-  options.rtol = 1e-10;
-  options.atol = 1e-14;
+  SimulationOptions options = OptionsOf(1.0, 0.01, 1e-10, 1e-14);
   options.input_breakpoints_s = {t_step};
   const Eigen::Vector4d x0(0.1, -0.05, 0.0, 0.2);
   Recording cvode, exact;
@@ -730,11 +736,7 @@ TEST(SimulateHybrid, SuperposedCvodeAgreesWithTheExosystemOnADrivenLoop) {
 // at each instant instead of superposing, and still follows the recursion.
 TEST(SimulateHybrid, CvodeWithoutACommonGridRestartsAtTheInstants) {
   const ProportionalLag loop;
-  SimulationOptions options;
-  options.t_final = 0.99;
-  options.output_step = 0.03;
-  options.rtol = 1e-10;
-  options.atol = 1e-14;
+  const SimulationOptions options = OptionsOf(0.99, 0.03, 1e-10, 1e-14);
   Recording cvode, exact;
   const Eigen::VectorXd x0 = Eigen::VectorXd::Constant(1, 1.0);
   const HybridStatistics stats =
@@ -776,11 +778,7 @@ TEST(SimulateNonlinearHybrid, RateLimitedActuatorRampsThenRespondsLinearly) {
   servo.output_names = {"x", "ref", "cmd"};
   system.num_held = 1;
   system.digital.push_back(SampledGain(1.0, 1, 3, period));
-  SimulationOptions options;
-  options.t_final = 1.0;
-  options.output_step = 0.001;
-  options.rtol = 1e-10;
-  options.atol = 1e-12;
+  SimulationOptions options = OptionsOf(1.0, 0.001, 1e-10, 1e-12);
   options.input_breakpoints_s = {t_w};
   const InputFunction step = [&](double t) { return Eigen::VectorXd::Constant(1, t >= t_w ? A : 0.0); };
   Recording rec;
@@ -826,11 +824,7 @@ TEST(SimulateNonlinearHybrid, SaturatedHeldCommandFollowsTheClampedRecursion) {
   lag.output_names = {"x", "cmd"};
   system.num_held = 1;
   system.digital.push_back(SampledGain(-loop.gain, 0, 2, loop.period_s));
-  SimulationOptions options;
-  options.t_final = 1.5;
-  options.output_step = loop.period_s;
-  options.rtol = 1e-10;
-  options.atol = 1e-13;
+  const SimulationOptions options = OptionsOf(1.5, loop.period_s, 1e-10, 1e-13);
   Recording rec;
   const HybridStatistics stats = SimulateNonlinearHybrid(
       system, {{Saturation("sat", -limit, limit), "cmd", "n"}}, Eigen::VectorXd::Ones(1),
