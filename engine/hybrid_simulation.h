@@ -23,10 +23,17 @@
 // it), as engine/simulator.h's periodic events do.
 //
 // Methods:
-//  - kCvode: CVODE (engine/simulator.h) integrates x; each digital part is a PeriodicEvent, so
-//    CVODE stops exactly at every instant (stop time) and restarts from it (CVodeReInit, with
-//    the last step size as the initial step); the input function returns [h; w(t)]. General:
-//    any w(t), and the route for the nonlinear continuous parts of later issues.
+//  - kCvode, by superposition (the continuous part is LTI): x = x_held + x_other. x_other, the
+//    free and forced response dx/dt = A x + B_w w(t) from x0, is one CVODE run (engine/
+//    simulator.h) that never restarts at a sample instant (only at the options'
+//    input_breakpoints_s): its right-hand side is smooth there, since h does not enter it, and
+//    CVODE keeps its order and step across the instants, interpolating x_other on a grid that
+//    holds every instant and output (the tick, or output_step when it divides the tick).
+//    x_held, the response to the held inputs from zero, is propagated exactly as kExact does;
+//    the parts sample C (x_held + x_other) + D [h; w]. When no such grid exists (output_step
+//    and the tick incommensurate, or t_start off the grid) each digital part is a
+//    PeriodicEvent of one CVODE run of the whole x instead, stopping and restarting (from the
+//    last step size) at every instant.
 //  - kExact: no CVODE. Between events x obeys dx/dt = A x + B_h h with h constant, so
 //    x(t + d) = Phi(d) x(t) + Gamma(d) h exactly (engine/discretize.h, zero-order hold over d).
 //    x is carried from instant to instant (d = whole ticks); the first output after an instant
@@ -34,20 +41,22 @@
 //    One exponential per distinct d: with commensurate grids two (the sample step and the
 //    output step), otherwise also one per distinct offset of a first output after an instant.
 //    Each d is rounded to tau 2^-40 (a time error of ~1e-14 tau: relative errors ~|A| 1e-14 tau).
-//    Only for w = 0 (no input function).
+//    Only for w = 0 (no input function); an input given by an exosystem is exact too
+//    (SimulateHybridExactly below).
 //  - kAuto: kExact without an input function, kCvode with one.
-// Why two (tools/bench/bench_hybrid.cc: 100 states, 1-50 Hz modes, a 100 Hz controller, 10 s):
-// to reach 1e-6 relative at the instants CVODE needs rtol 1e-8 and 67 steps per 10 ms sample
-// with the modal linear solver (bench_simulation's continuous run of a like plant: 31; each restart
-// begins again at order 1 although the Simulator reuses the last step size), about 300 times
-// the discrete recursion; the exact propagation is one matrix-vector product per instant and
-// output, about 3 times the recursion including its exponential, with errors below 1e-11.
+// Why (tools/bench/bench_hybrid.cc: 102 states, 1-50 Hz modes, a 100 Hz controller, 10 s): to
+// reach 1e-6 relative at the instants CVODE restarted at every sample took 43-67 steps per
+// 10 ms sample (each restart begins again at order 1), 100-300 times the frame recursion; the
+// superposed run takes the 10-22 steps per sample (rtol 1e-6 to 1e-8) that the plant's 50 Hz
+// modes need anyway. The exact propagation costs one matrix-vector product per instant and
+// output plus its exponential(s), about the recursion with its own discretisation.
 #include <optional>
 #include <string>
 #include <vector>
 
 #include <Eigen/Dense>
 
+#include "engine/nonlinear_simulation.h"
 #include "engine/simulator.h"
 #include "engine/state_space.h"
 
@@ -99,6 +108,7 @@ struct HybridStatistics {
   long sample_instants = 0;    // distinct instants at which any part updated
   long exponentials = 0;       // kExact: matrix exponentials computed
   std::string method;          // e.g. "cvode (modal)", "exact"
+  std::vector<ElementSwitch> switches;   // SimulateNonlinearHybrid: the elements' switches
 };
 
 // Simulates from x(t_start) = x0 over [options.t_start, options.t_final]; kExact uses only
@@ -109,6 +119,52 @@ struct HybridStatistics {
 HybridStatistics SimulateHybrid(const HybridSystem& system, const Eigen::VectorXd& x0,
                                 const InputFunction& w, const SimulationOptions& options,
                                 OutputSink& sink, HybridMethod method = HybridMethod::kAuto);
+
+// Nonlinear elements (engine/nonlinear_simulation.h) in the continuous part of a sampled-data
+// loop: each placement reads an output of system.continuous and drives one of its external
+// inputs (not a held one), as the loop opened at the element's cut provides
+// (ClosedLoopBuilder::BuildHybrid with open_at); w(t) feeds the external inputs left. One CVODE
+// run of X = [x; r] (r: the rate limits' states, after x) stops at every sample instant, where
+// the digital parts sample y(t_k-) with the elements' outputs and may move an element across a
+// breakpoint by a held input's jump, and at every switch of an element between instants (root
+// finding), restarting at each. The sink sees X and [y; h; n]: the continuous outputs, the held
+// inputs and the element outputs. x0 is X at t_start. Errors as PlaceElements and
+// SimulateHybrid, and std::invalid_argument for an element driving a held input.
+HybridStatistics SimulateNonlinearHybrid(const HybridSystem& system,
+                                         const std::vector<ElementPlacement>& placements,
+                                         const Eigen::VectorXd& x0, const InputFunction& w,
+                                         const SimulationOptions& options, OutputSink& sink);
+
+// An external input generated by a linear exosystem, w(t) = G xi(t) with dxi/dt = S xi,
+// xi(t_start) = initial, and xi set to `state` at each reset (strictly increasing times):
+// steps, pulses, doublets and ramps (S nilpotent), sines and the 1-cosine gust (a rotation
+// block) are exact this way, piecewise.
+struct ExosystemReset {
+  double t_s = 0.0;
+  Eigen::VectorXd state;   // xi(t_s+)
+};
+struct Exosystem {
+  Eigen::MatrixXd S;       // q x q
+  Eigen::MatrixXd G;       // external inputs x q
+  Eigen::VectorXd initial; // q
+  std::vector<ExosystemReset> resets;
+};
+
+// kExact with the exosystem's input: the continuous part and the exosystem are one LTI system
+// [x; xi]' = [A, B_w G; 0, S] [x; xi] + [B_h; 0] h, so each hold is one exponential of that
+// matrix (Van Loan, engine/discretize.h) and a driven loop needs no CVODE. At a reset that
+// coincides with an instant (within the instants' tolerance) the sample sees xi(t+), as w(t)
+// is right-continuous. The sink sees x (not xi) and [y; h]. Same checks as SimulateHybrid, and
+// std::invalid_argument naming the matrix for an exosystem of the wrong sizes or resets out of
+// order.
+HybridStatistics SimulateHybridExactly(const HybridSystem& system, const Eigen::VectorXd& x0,
+                                       const Exosystem& exosystem,
+                                       const SimulationOptions& options, OutputSink& sink);
+
+// The loop with the exosystem inside its continuous part: states [x; xi], inputs the held h
+// only, outputs C x + D_w G xi + D_h h (what SimulateHybridExactly propagates; with
+// DiscretizeSampledData, the driven loop's frame recursion). Sizes checked as there.
+HybridSystem DrivenByExosystem(const HybridSystem& system, const Exosystem& exosystem);
 
 // The sampled-data loop as one discrete LTI system over its frame: the least common multiple
 // of the parts' periods (one period when they are equal), frame-lifted by composing the events

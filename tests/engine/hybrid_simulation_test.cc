@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <ostream>
@@ -381,6 +382,110 @@ TEST(SimulateHybrid, ExternalInputGoesThroughCvodeAndIntoTheSamples) {
   EXPECT_LT(worst, CvodeTolerance(options, 1.0, 10));
 }
 
+// Options with the time grid and CVODE's tolerances.
+SimulationOptions OptionsOf(double t_final, double output_step, double rtol, double atol) {
+  SimulationOptions options;
+  options.t_final = t_final;
+  options.output_step = output_step;
+  options.rtol = rtol;
+  options.atol = atol;
+  return options;
+}
+
+// The lag with an external input on its state (b_w = 1, no feedthrough).
+HybridSystem DrivenLag(const ProportionalLag& loop) {
+  HybridSystem system = loop.System();
+  system.continuous.B = (Eigen::MatrixXd(1, 2) << loop.b, 1.0).finished();
+  system.continuous.D = Eigen::MatrixXd::Zero(1, 2);
+  return system;
+}
+
+// w = sin(omega t) from a rotation exosystem. Over a hold, x' = -a x + b h + sin(omega t) has
+// the particular solution x_p = (a sin(omega t) - omega cos(omega t)) / (a^2 + omega^2), so
+// x(t + T) = phi (x(t) - x_p(t)) + x_p(t + T) + gamma h.
+TEST(SimulateHybridExactly, SineExosystemMatchesTheClosedFormHolds) {
+  const ProportionalLag loop;
+  const double omega = 7.0;
+  Exosystem sine;
+  sine.S = (Eigen::MatrixXd(2, 2) << 0.0, omega, -omega, 0.0).finished();   // [sin; cos]
+  sine.G = (Eigen::MatrixXd(1, 2) << 1.0, 0.0).finished();
+  sine.initial = Eigen::Vector2d(0.0, 1.0);
+  SimulationOptions options;
+  options.t_final = 2.0;
+  options.output_step = loop.period_s;
+  Recording rec;
+  const HybridStatistics stats = SimulateHybridExactly(
+      DrivenLag(loop), Eigen::VectorXd::Constant(1, 1.0), sine, options, rec);
+  EXPECT_EQ(stats.method, "exact");
+  const auto particular = [&](double t) {
+    return (loop.a * std::sin(omega * t) - omega * std::cos(omega * t)) /
+           (loop.a * loop.a + omega * omega);
+  };
+  ASSERT_EQ(rec.t.size(), 21u);
+  double x = 1.0, worst = 0.0;
+  for (std::size_t k = 0; k < rec.t.size(); ++k) {
+    worst = std::max(worst, std::abs(rec.x[k][0] - x));
+    const double t = rec.t[k], h = -loop.gain * x;
+    x = loop.phi() * (x - particular(t)) + particular(t + loop.period_s) + loop.gamma() * h;
+  }
+  EXPECT_LT(worst, 1e-12);
+}
+
+// A pulse w = c on [t1, t2), both between instants, by two resets of a constant exosystem:
+// inside a hold x follows the lag's exact response to b h + w piece by piece.
+TEST(SimulateHybridExactly, PulseResetsBetweenInstantsSplitTheHold) {
+  const ProportionalLag loop;
+  const double c = 2.5, t1 = 0.234, t2 = 0.571;
+  Exosystem pulse;
+  pulse.S = Eigen::MatrixXd::Zero(1, 1);
+  pulse.G = Eigen::MatrixXd::Constant(1, 1, c);
+  pulse.initial = Eigen::VectorXd::Zero(1);
+  pulse.resets = {{t1, Eigen::VectorXd::Ones(1)}, {t2, Eigen::VectorXd::Zero(1)}};
+  SimulationOptions options;
+  options.t_final = 1.0;
+  options.output_step = loop.period_s;
+  Recording rec;
+  SimulateHybridExactly(DrivenLag(loop), Eigen::VectorXd::Constant(1, 1.0), pulse, options, rec);
+  const auto lag = [&](double x, double input, double dt) {
+    const double decay = std::exp(-loop.a * dt);
+    return decay * x + (1.0 - decay) / loop.a * input;
+  };
+  ASSERT_EQ(rec.t.size(), 11u);
+  double x = 1.0, worst = 0.0;
+  for (std::size_t k = 0; k < rec.t.size(); ++k) {
+    worst = std::max(worst, std::abs(rec.x[k][0] - x));
+    const double h = -loop.gain * x, start = rec.t[k], end = start + loop.period_s;
+    // The hold split at the pulse's edges inside it.
+    std::vector<double> edges = {start};
+    for (double edge : {t1, t2}) {
+      if (edge > start && edge < end) edges.push_back(edge);
+    }
+    edges.push_back(end);
+    for (std::size_t e = 0; e + 1 < edges.size(); ++e) {
+      const double w = edges[e] >= t1 && edges[e] < t2 ? c : 0.0;
+      x = lag(x, loop.b * h + w, edges[e + 1] - edges[e]);
+    }
+  }
+  EXPECT_LT(worst, 1e-12);
+}
+
+TEST(SimulateHybridExactly, RefusesAnExosystemOfTheWrongSize) {
+  const ProportionalLag loop;
+  Exosystem wrong;
+  wrong.S = Eigen::MatrixXd::Zero(1, 1);
+  wrong.G = Eigen::MatrixXd::Zero(2, 1);   // the lag has one external input
+  wrong.initial = Eigen::VectorXd::Zero(1);
+  Recording rec;
+  try {
+    SimulateHybridExactly(DrivenLag(loop), Eigen::VectorXd::Zero(1), wrong, SimulationOptions{},
+                          rec);
+    ADD_FAILURE() << "expected std::invalid_argument";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("exosystem G is 2x1, expected 1x1"), std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(SimulateHybrid, AutoIsExactWithoutAnInputFunction) {
   const ProportionalLag loop;
   SimulationOptions options;
@@ -591,6 +696,169 @@ TEST(SampledDataSystem, RefusesCutsItCannotLift) {
   ExpectInvalidArgument([&] { DiscretizeSampledData(bad); },
                         "digital part 'slow': computation_delay_s must be in [0, period_s = "
                         "0.15]; found 0.2");
+}
+
+// Two independent routes for a driven loop (two parts, one with a one-sample delay): CVODE by
+// superposition with w(t) = sin(5 t) + a step at 0.137 s (a breakpoint between instants), and
+// the exact propagation with w's exosystem [sin; cos; step], reset at the step.
+TEST(SimulateHybrid, SuperposedCvodeAgreesWithTheExosystemOnADrivenLoop) {
+  const HybridSystem system = OscillatorsUnderDigitalControl();
+  const double omega = 5.0, t_step = 0.137;
+  Exosystem exo;
+  exo.S = Eigen::MatrixXd::Zero(3, 3);
+  exo.S(0, 1) = omega;
+  exo.S(1, 0) = -omega;
+  exo.G = (Eigen::MatrixXd(1, 3) << 1.0, 0.0, 1.0).finished();
+  exo.initial = Eigen::Vector3d(0.0, 1.0, 0.0);
+  exo.resets = {{t_step, Eigen::Vector3d(std::sin(omega * t_step), std::cos(omega * t_step), 1.0)}};
+  SimulationOptions options = OptionsOf(1.0, 0.01, 1e-10, 1e-14);
+  options.input_breakpoints_s = {t_step};
+  const Eigen::Vector4d x0(0.1, -0.05, 0.0, 0.2);
+  Recording cvode, exact;
+  const InputFunction w = [&](double t) {
+    return Eigen::VectorXd::Constant(1, std::sin(omega * t) + (t >= t_step ? 1.0 : 0.0));
+  };
+  const HybridStatistics stats =
+      SimulateHybrid(system, x0, w, options, cvode, HybridMethod::kCvode);
+  EXPECT_NE(stats.method.find("exact hold"), std::string::npos) << stats.method;
+  SimulateHybridExactly(system, x0, exo, options, exact);
+  ASSERT_EQ(cvode.t.size(), exact.t.size());
+  double worst = 0.0, max_state = 0.0;
+  for (std::size_t k = 0; k < exact.t.size(); ++k) {
+    worst = std::max(worst, (cvode.x[k] - exact.x[k]).cwiseAbs().maxCoeff());
+    worst = std::max(worst, (cvode.y[k] - exact.y[k]).cwiseAbs().maxCoeff());
+    max_state = std::max(max_state, exact.x[k].cwiseAbs().maxCoeff());
+  }
+  EXPECT_LT(worst, CvodeTolerance(options, max_state, 50)) << "max |x| " << max_state;
+}
+
+// Output instants that share no grid with the instants (0.03 s against 0.1 s): kCvode restarts
+// at each instant instead of superposing, and still follows the recursion.
+TEST(SimulateHybrid, CvodeWithoutACommonGridRestartsAtTheInstants) {
+  const ProportionalLag loop;
+  const SimulationOptions options = OptionsOf(0.99, 0.03, 1e-10, 1e-14);
+  Recording cvode, exact;
+  const Eigen::VectorXd x0 = Eigen::VectorXd::Constant(1, 1.0);
+  const HybridStatistics stats =
+      SimulateHybrid(loop.System(), x0, nullptr, options, cvode, HybridMethod::kCvode);
+  SimulateHybrid(loop.System(), x0, nullptr, options, exact, HybridMethod::kExact);
+  EXPECT_EQ(stats.method.find("exact hold"), std::string::npos) << stats.method;
+  EXPECT_GE(stats.cvode.periodic_instants, 10);
+  ASSERT_EQ(cvode.t.size(), exact.t.size());
+  double worst = 0.0;
+  for (std::size_t k = 0; k < cvode.t.size(); ++k)
+    worst = std::max(worst, std::abs(cvode.x[k][0] - exact.x[k][0]));
+  EXPECT_LT(worst, CvodeTolerance(options, 1.0, 10));
+}
+
+// --- Nonlinear elements in the sampled-data loop ---------------------------------------------
+
+// A digital part that samples the continuous output `sampled` and holds gain times it.
+DigitalPart SampledGain(double gain, int sampled, int num_outputs, double period_s) {
+  Eigen::MatrixXd sample = Eigen::MatrixXd::Zero(1, num_outputs);
+  sample(0, sampled) = 1.0;
+  return Part("computer", DigitalGain(gain), period_s, sample, Eigen::MatrixXd::Ones(1, 1));
+}
+
+// A rate-limited actuator (dr/dt = clamp(K (cmd - r), -R, R)) before a servo x' = a (r - x);
+// the command cmd = h is the computer's sample of a step w = A at t_w, between instants. After
+// the first instant t_0 >= t_w, r ramps at R until K (A - r) = R, at t_1 = t_0 + (A - R/K) / R,
+// then approaches A linearly: r = A - (R / K) e^(-K (t - t_1)).
+TEST(SimulateNonlinearHybrid, RateLimitedActuatorRampsThenRespondsLinearly) {
+  const double a = 30.0, A = 1.0, R = 2.0, K = 50.0, period = 0.01, t_w = 0.015, t_0 = 0.02;
+  HybridSystem system;
+  StateSpace& servo = system.continuous;
+  servo.A = Eigen::MatrixXd::Constant(1, 1, -a);
+  servo.B = (Eigen::MatrixXd(1, 3) << 0.0, 0.0, a).finished();    // inputs h, w, c
+  servo.C = (Eigen::MatrixXd(3, 1) << 1.0, 0.0, 0.0).finished();  // outputs x, ref, cmd
+  servo.D = Eigen::MatrixXd::Zero(3, 3);
+  servo.D(1, 1) = 1.0;   // ref = w
+  servo.D(2, 0) = 1.0;   // cmd = h
+  servo.input_names = {"h", "w", "c"};
+  servo.output_names = {"x", "ref", "cmd"};
+  system.num_held = 1;
+  system.digital.push_back(SampledGain(1.0, 1, 3, period));
+  SimulationOptions options = OptionsOf(1.0, 0.001, 1e-10, 1e-12);
+  options.input_breakpoints_s = {t_w};
+  const InputFunction step = [&](double t) { return Eigen::VectorXd::Constant(1, t >= t_w ? A : 0.0); };
+  Recording rec;
+  const HybridStatistics stats = SimulateNonlinearHybrid(
+      system, {{RateLimit("rl", R, K), "cmd", "c"}}, Eigen::Vector2d::Zero(), step, options, rec);
+  const double t_1 = t_0 + (A - R / K) / R;
+  const auto r_exact = [&](double t) {
+    if (t < t_0) return 0.0;
+    if (t < t_1) return R * (t - t_0);
+    return A - R / K * std::exp(-K * (t - t_1));
+  };
+  ASSERT_EQ(rec.t.size(), 1001u);
+  double worst = 0.0;
+  for (std::size_t k = 0; k < rec.t.size(); ++k) {
+    worst = std::max(worst, std::abs(rec.x[k][1] - r_exact(rec.t[k])));
+    // y = [x, ref, cmd; h; n]: the element's output is its state.
+    ASSERT_EQ(rec.y[k].size(), 5);
+    EXPECT_EQ(rec.y[k][4], rec.x[k][1]);
+    EXPECT_EQ(rec.y[k][3], rec.t[k] >= t_0 - 1e-12 ? A : 0.0) << "t = " << rec.t[k];
+  }
+  EXPECT_LT(worst, 1e-7);
+  // The rate saturates at the first instant after the step and unsaturates at t_1.
+  ASSERT_EQ(stats.switches.size(), 2u);
+  EXPECT_NEAR(stats.switches[0].t_s, t_0, 1e-12);
+  EXPECT_EQ(stats.switches[0].piece, 1);
+  EXPECT_NEAR(stats.switches[1].t_s, t_1, 1e-9);
+  EXPECT_EQ(stats.switches[1].piece, 0);
+  EXPECT_EQ(stats.sample_instants, 101);
+}
+
+// The lag under sampled proportional control through a saturation of the held command:
+// n = clamp(-K x(t_k), -L, L) is constant over each hold, so x[k+1] = phi x[k] + gamma n[k].
+TEST(SimulateNonlinearHybrid, SaturatedHeldCommandFollowsTheClampedRecursion) {
+  const ProportionalLag loop;
+  const double limit = 0.2;
+  HybridSystem system;
+  StateSpace& lag = system.continuous;
+  lag.A = Eigen::MatrixXd::Constant(1, 1, -loop.a);
+  lag.B = (Eigen::MatrixXd(1, 2) << 0.0, loop.b).finished();   // inputs h, n
+  lag.C = (Eigen::MatrixXd(2, 1) << 1.0, 0.0).finished();      // outputs x, cmd
+  lag.D = (Eigen::MatrixXd(2, 2) << 0.0, 0.0, 1.0, 0.0).finished();
+  lag.input_names = {"h", "n"};
+  lag.output_names = {"x", "cmd"};
+  system.num_held = 1;
+  system.digital.push_back(SampledGain(-loop.gain, 0, 2, loop.period_s));
+  const SimulationOptions options = OptionsOf(1.5, loop.period_s, 1e-10, 1e-13);
+  Recording rec;
+  const HybridStatistics stats = SimulateNonlinearHybrid(
+      system, {{Saturation("sat", -limit, limit), "cmd", "n"}}, Eigen::VectorXd::Ones(1),
+      nullptr, options, rec);
+  ASSERT_EQ(rec.t.size(), 16u);
+  double x = 1.0, worst = 0.0;
+  int saturated_holds = 0;
+  for (std::size_t k = 0; k < rec.t.size(); ++k) {
+    const double h = -loop.gain * x, n = std::clamp(h, -limit, limit);
+    worst = std::max(worst, std::abs(rec.x[k][0] - x));
+    EXPECT_NEAR(rec.y[k][2], h, 1e-8);   // the held output
+    EXPECT_NEAR(rec.y[k][3], n, 1e-8);   // the saturation's output
+    saturated_holds += n != h;
+    x = loop.phi() * x + loop.gamma() * n;
+  }
+  EXPECT_LT(worst, 1e-8);
+  // x = 1 starts saturated (K x = 0.5 > L) and leaves saturation below x = L / K = 0.4.
+  EXPECT_GE(saturated_holds, 3);
+  ASSERT_EQ(stats.switches.size(), 1u);
+  EXPECT_EQ(stats.switches[0].piece, 0);
+}
+
+TEST(SimulateNonlinearHybrid, RefusesAnElementOnAHeldInput) {
+  const ProportionalLag loop;
+  HybridSystem system = loop.System();
+  system.continuous.input_names = {"h"};
+  system.continuous.output_names = {"x"};
+  Recording rec;
+  ExpectInvalidArgument(
+      [&] {
+        SimulateNonlinearHybrid(system, {{Saturation("sat", -1, 1), "x", "h"}},
+                                Eigen::VectorXd::Zero(1), nullptr, SimulationOptions{}, rec);
+      },
+      "element 'sat' drives 'h', an input the digital parts hold");
 }
 
 }  // namespace
