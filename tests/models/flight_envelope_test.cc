@@ -1,0 +1,172 @@
+#include "models/flight_envelope.h"
+
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "models/fitting.h"
+#include "models/typical_section.h"
+#include "models/velocity_root_locus.h"
+#include "tests/models/benchmark_sections.h"
+
+namespace adam {
+namespace {
+
+using test_cases::BenchmarkFitFrequencies;
+using test_cases::Velocities;
+
+// The Hodges & Pierce section (b = 1 m, omega_alpha = 100 rad/s, SI) with a second table at
+// Mach 0.6 scaled by Prandtl-Glauert's 1 / sqrt(1 - M^2) = 1.25: constructed aerodynamics
+// whose flutter speed moves with the table, so that the table a point uses is visible.
+AeroelasticPlant TwoTablePlant() {
+  AeroelasticPlant plant =
+      MakeTypicalSection(HodgesPierceSection(), BenchmarkFitFrequencies());
+  AeroTable compressible = plant.tables.front();
+  compressible.mach = 0.6;
+  for (Eigen::MatrixXcd& q : compressible.matrices) q *= 1.25;
+  plant.tables.push_back(compressible);
+  return plant;
+}
+
+const std::vector<double> kLags = {0.2, 0.6};
+
+RogerFit Roger(const AeroTable& table) {
+  RogerOptions options;
+  options.lags = kLags;
+  return FitRoger(table, options);
+}
+
+struct Fixture {
+  AeroelasticPlant plant = TwoTablePlant();
+  EnvelopeModel model;
+  EnvelopeOptions options;
+  Fixture() {
+    model.plant = &plant;
+    model.fits.push_back({"roger", {Roger(plant.tables[0]), Roger(plant.tables[1])}});
+    options.speed_kind = SpeedKind::kTrue;
+    options.speeds = Velocities(100.0, 500.0, 20.0);
+    options.pk = false;
+  }
+};
+
+// The lowest destabilizing crossing of a Roger fit of `table` at `density`, computed
+// directly from the root locus.
+double DirectFlutterSpeed(const AeroelasticPlant& plant, const AeroTable& table, double density,
+                          const std::vector<double>& speeds) {
+  FlutterOptions options;
+  options.density = density;
+  options.velocities = speeds;
+  options.threads = 1;
+  const VelocityRootLocus locus = ComputeVelocityRootLocus(plant, Roger(table), options);
+  double lowest = NAN;
+  for (const Crossing& c : locus.crossings) {
+    if (c.destabilizing && !(c.speed >= lowest)) lowest = c.speed;
+  }
+  return lowest;
+}
+
+TEST(FlightEnvelope, NearestTableIsTheOneClosestInMach) {
+  Fixture f;
+  const EnvelopePointResult low = EvaluateEnvelopePoint(f.model, f.options, {0.25, 3000.0});
+  const EnvelopePointResult high = EvaluateEnvelopePoint(f.model, f.options, {0.35, 3000.0});
+  EXPECT_EQ(low.aero_mach, 0.0);
+  EXPECT_EQ(high.aero_mach, 0.6);
+  const double rho = StandardAtmosphere(3000.0).density_kg_m3;
+  EXPECT_NEAR(low.flutter[0].speed,
+              DirectFlutterSpeed(f.plant, f.plant.tables[0], rho, f.options.speeds), 1e-6);
+  EXPECT_NEAR(high.flutter[0].speed,
+              DirectFlutterSpeed(f.plant, f.plant.tables[1], rho, f.options.speeds), 1e-6);
+  EXPECT_NEAR(low.flutter[0].speed_eas,
+              low.flutter[0].speed * std::sqrt(rho / StandardAtmosphere(0.0).density_kg_m3), 1e-9);
+}
+
+// A Roger fit with fixed lags is linear in the table: the interpolated coefficients at Mach
+// 0.45 (weight 3/4) are the fit of the interpolated table, and so is the flutter speed.
+TEST(FlightEnvelope, InterpolatedFitIsTheFitOfTheInterpolatedTable) {
+  Fixture f;
+  f.options.rule = MachTableRule::kInterpolate;
+  const EnvelopePointResult dut = EvaluateEnvelopePoint(f.model, f.options, {0.45, 0.0});
+  AeroTable between = f.plant.tables[0];
+  for (Eigen::MatrixXcd& q : between.matrices) q *= 0.25 + 0.75 * 1.25;
+  const double direct = DirectFlutterSpeed(f.plant, between, StandardAtmosphere(0.0).density_kg_m3, f.options.speeds);
+  EXPECT_NEAR(dut.flutter[0].speed / direct, 1.0, 1e-8);
+  EXPECT_EQ(dut.aero_mach, 0.45);
+}
+
+// The matched point at Mach 0.8 against one iterated by hand: bisection on the altitude of
+// V_f(rho(h)) - 0.8 a(h), with V_f from the root locus directly, to 0.5 m.
+TEST(FlightEnvelope, MatchedPointAgreesWithHandIteration) {
+  Fixture f;
+  f.model.fits.front().fits.pop_back();   // one table: Mach 0 aerodynamics at every Mach
+  f.plant.tables.pop_back();
+  const double mach = 0.8;
+  auto residual = [&](double h) {
+    const AtmosphereState air = StandardAtmosphere(h);
+    return DirectFlutterSpeed(f.plant, f.plant.tables[0], air.density_kg_m3, f.options.speeds) -
+           mach * air.speed_of_sound_m_s;
+  };
+  double lo = 0.0, hi = 15000.0;
+  ASSERT_LT(residual(lo), 0.0);
+  ASSERT_GT(residual(hi), 0.0);
+  while (hi - lo > 0.5) {
+    const double mid = 0.5 * (lo + hi);
+    (residual(mid) < 0.0 ? lo : hi) = mid;
+  }
+  const MatchedPoint dut = FindMatchedPoint(f.model, f.options, mach, 0, 0.0, 15000.0);
+  ASSERT_TRUE(dut.found);
+  EXPECT_NEAR(dut.altitude, 0.5 * (lo + hi), 0.5);
+  EXPECT_NEAR(dut.speed / (mach * StandardAtmosphere(dut.altitude).speed_of_sound_m_s), 1.0, 1e-6);
+}
+
+TEST(EnvelopeRequirements, FlutterMarginIsFifteenPercentOverTheDiveLineInEas) {
+  EnvelopeRequirements r;
+  r.dive = {200.0, 0.9};
+  const FlightAtmosphere sea = AtmosphereAt(0.0, SiScales{});
+  const FlightAtmosphere high = AtmosphereAt(11000.0, SiScales{});
+  // At sea level V_D = 200 m/s EAS governs (M_D a = 306 m/s); at 11 km M_D does:
+  // 0.9 * 295.154 m/s TAS * sqrt(0.364801 / 1.225) (Table I).
+  EXPECT_NEAR(r.RequiredFlutterEas(sea), 230.0, 1e-9);
+  EXPECT_NEAR(r.RequiredFlutterEas(high), 1.15 * 0.9 * 295.154 * std::sqrt(0.364801 / 1.225),
+              1e-3);
+  EnvelopeFlutter f;
+  f.speed_eas = 231.0;
+  EXPECT_EQ(FlutterMarginVerdict(f, 230.0, 400.0), Verdict::kPass);
+  f.speed_eas = 229.0;
+  EXPECT_EQ(FlutterMarginVerdict(f, 230.0, 400.0), Verdict::kFail);
+  f.speed_eas = NAN;
+  EXPECT_EQ(FlutterMarginVerdict(f, 230.0, 240.0), Verdict::kPass);
+  EXPECT_EQ(FlutterMarginVerdict(f, 230.0, 220.0), Verdict::kInconclusive);
+  r.margin_on_limit = true;   // MIL-A-8870C: over V_L
+  r.limit = {180.0, 0.0};
+  EXPECT_NEAR(r.RequiredFlutterEas(sea), 207.0, 1e-9);
+}
+
+TEST(EnvelopeRequirements, DampingBelowTheLimitSpeed) {
+  EXPECT_EQ(DampingVerdict(0.031, 0.03), Verdict::kPass);
+  EXPECT_EQ(DampingVerdict(0.029, 0.03), Verdict::kFail);
+  EXPECT_EQ(DampingVerdict(NAN, 0.03), Verdict::kNotApplicable);
+}
+
+// MIL-F-9490D: 6 dB / 45 deg below V_L, 4.5 dB / 30 deg from V_L to 1.15 V_L, then stability.
+TEST(EnvelopeRequirements, MarginsFollowTheSpeedBands) {
+  const EnvelopeRequirements r;
+  LoopMargins loop;
+  loop.upper_gain_margin_db = 5.0;
+  loop.lower_gain_margin_db = -7.0;
+  loop.phase_margin_deg = 40.0;
+  EXPECT_EQ(MarginVerdict(90.0, 100.0, true, {loop}, r), Verdict::kFail);
+  EXPECT_EQ(MarginVerdict(105.0, 100.0, true, {loop}, r), Verdict::kPass);
+  loop.upper_gain_margin_db = 4.0;
+  EXPECT_EQ(MarginVerdict(105.0, 100.0, true, {loop}, r), Verdict::kFail);
+  EXPECT_EQ(MarginVerdict(116.0, 100.0, true, {loop}, r), Verdict::kPass);
+  EXPECT_EQ(MarginVerdict(116.0, 100.0, false, {loop}, r), Verdict::kFail);
+}
+
+TEST(EnvelopeRequirements, WorstVerdictWins) {
+  EXPECT_EQ(Worst(Verdict::kPass, Verdict::kFail), Verdict::kFail);
+  EXPECT_EQ(Worst(Verdict::kInconclusive, Verdict::kPass), Verdict::kInconclusive);
+  EXPECT_EQ(Worst(Verdict::kNotApplicable, Verdict::kPass), Verdict::kPass);
+}
+
+}  // namespace
+}  // namespace adam
