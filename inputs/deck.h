@@ -14,6 +14,7 @@
 #include "models/aeroelastic_plant.h"
 #include "models/fitting.h"
 #include "models/flight_control_system.h"
+#include "models/flight_envelope.h"
 
 namespace adam {
 
@@ -192,6 +193,17 @@ struct ClosedLoopSpec {
   std::vector<FrequencyResponseSpec> frequency_responses;
 };
 
+// Flutter clearance over a flight envelope (analyses.envelope, models/flight_envelope.h).
+struct EnvelopeSpec {
+  std::vector<EnvelopePoint> points;     // the grid, Mach-major, or the deck's list
+  std::vector<std::string> fits;         // deck fit names, each made on every table
+  EnvelopeOptions options;               // margin_frequencies_rad_s from `margin_frequencies`
+  FrequencyGrid margin_frequencies;
+  bool closed_loop = false;              // the deck's fcs closes the loop (analog only)
+  bool matched_points = true;
+  SiScales scales;                       // of the deck's units
+};
+
 struct OutputSpec {
   std::string hdf5;   // path relative to the working directory; empty = <deck stem>.h5
   std::string json;   // optional crossing table as JSON
@@ -210,6 +222,7 @@ struct Deck {
   std::vector<GustSweepSpec> gust_sweeps;      // analyses.gust_sweeps
   std::optional<FlightControlSystem> fcs;
   std::optional<ClosedLoopSpec> closed_loop;   // analyses.closed_loop; needs fcs
+  std::optional<EnvelopeSpec> envelope;        // analyses.envelope
   OutputSpec outputs;
 };
 

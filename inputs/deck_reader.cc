@@ -2308,6 +2308,182 @@ GustSweepSpec ReadGustSweep(const YamlMap& map, const Deck& deck) {
   return sweep;
 }
 
+// ---- analyses.envelope --------------------------------------------------------------------
+
+const Series kEnvelopeMachs = {"Mach number", "Mach numbers", Bound::kNonNegative, 1};
+const Series kEnvelopeAltitudes = {"altitude", "altitudes", Bound::kNonNegative, 1};
+const Series kEnvelopeSpeeds = {"speed", "speeds", Bound::kPositive, 2};
+
+// A geometric altitude [L] the standard atmosphere covers.
+void CheckAltitude(const YamlEntry& at, double altitude, const SiScales& scales) {
+  if (altitude * scales.length_m > kStandardAtmosphereTopM) {
+    at.FailExpected("an altitude within the standard atmosphere, 0 to " +
+                    Number(kStandardAtmosphereTopM / scales.length_m) + " (86 km)");
+  }
+}
+
+std::vector<EnvelopePoint> ReadEnvelopePoints(const YamlMap& map, const SiScales& scales) {
+  std::vector<EnvelopePoint> points;
+  if (std::optional<YamlEntry> list = map.Optional("points")) {
+    if (map.Has("mach") || map.Has("altitudes")) {
+      list->Fail(map.entry().key() + " takes points or mach and altitudes, not both");
+    }
+    for (const YamlEntry& item : list->AsSequence()) {
+      const std::vector<double> pair = item.AsDoubles();
+      if (pair.size() != 2 || pair[0] < 0.0 || pair[1] < 0.0) {
+        item.FailExpected("a pair [mach, altitude] of numbers >= 0");
+      }
+      CheckAltitude(item, pair[1], scales);
+      points.push_back({pair[0], pair[1]});
+    }
+    if (points.empty()) list->FailExpected("a non-empty list of [mach, altitude] pairs");
+    return points;
+  }
+  const std::vector<double> machs = ReadIncreasing(map.Required("mach"), kEnvelopeMachs);
+  const YamlEntry altitude_entry = map.Required("altitudes");
+  const std::vector<double> altitudes = ReadIncreasing(altitude_entry, kEnvelopeAltitudes);
+  CheckAltitude(altitude_entry, altitudes.back(), scales);
+  for (double mach : machs) {
+    for (double altitude : altitudes) points.push_back({mach, altitude});
+  }
+  return points;
+}
+
+SpeedLine ReadSpeedLine(const YamlEntry& entry) {
+  const YamlMap map = entry.AsMap({"eas", "mach"});
+  SpeedLine line;
+  if (auto eas = map.Optional("eas")) line.eas = eas->AsPositiveDouble();
+  if (auto mach = map.Optional("mach")) line.mach = mach->AsPositiveDouble();
+  if (line.eas == 0.0 && line.mach == 0.0) entry.FailExpected("a map with eas, mach or both");
+  return line;
+}
+
+double ReadPhaseRequirement(const YamlEntry& entry) {
+  const double degrees = entry.AsPositiveDouble();
+  if (degrees >= 180.0) entry.FailExpected("an angle below 180 degrees");
+  return degrees;
+}
+
+EnvelopeRequirements ReadEnvelopeRequirements(const YamlEntry& entry) {
+  const YamlMap map = entry.AsMap({"dive", "limit", "margin_over", "flutter_margin", "damping",
+                                   "gain_margin", "phase_margin", "gain_margin_at_limit",
+                                   "phase_margin_at_limit"});
+  EnvelopeRequirements r;
+  if (auto dive = map.Optional("dive")) r.dive = ReadSpeedLine(*dive);
+  if (auto limit = map.Optional("limit")) r.limit = ReadSpeedLine(*limit);
+  if (auto over = map.Optional("margin_over")) {
+    r.margin_on_limit = ReadChoice(*over, {"dive", "limit"}) == 1;
+    if (!map.Has(r.margin_on_limit ? "limit" : "dive")) {
+      over->Fail(entry.key() + ".margin_over: " + over->AsString() + " needs " + entry.key() +
+                 "." + over->AsString());
+    }
+  }
+  if (auto margin = map.Optional("flutter_margin")) r.flutter_margin = ReadNonNegative(*margin);
+  if (auto damping = map.Optional("damping")) r.min_damping = ReadNonNegative(*damping);
+  if (auto g = map.Optional("gain_margin")) r.margins.gain_margin_db = g->AsPositiveDouble();
+  if (auto p = map.Optional("phase_margin")) r.margins.phase_margin_deg = ReadPhaseRequirement(*p);
+  if (auto g = map.Optional("gain_margin_at_limit")) {
+    r.margins_at_limit.gain_margin_db = g->AsPositiveDouble();
+  }
+  if (auto p = map.Optional("phase_margin_at_limit")) {
+    r.margins_at_limit.phase_margin_deg = ReadPhaseRequirement(*p);
+  }
+  return r;
+}
+
+// Interpolation between tables needs what makes it meaningful: Roger fits with fixed lags (a
+// fit linear in the table) and tables on one k grid.
+void CheckInterpolation(const YamlEntry& at, const Deck& deck, const EnvelopeSpec& spec) {
+  for (const std::string& name : spec.fits) {
+    const FitSpec& fit = *std::find_if(deck.fits.begin(), deck.fits.end(),
+                                       [&](const FitSpec& f) { return f.name == name; });
+    if (fit.kind != "roger" || fit.optimise) {
+      at.Fail(at.key() + ": interpolate needs Roger fits with fixed lags (optimise: false); "
+              "fit '" + name + "' is " + fit.kind + (fit.optimise ? " with optimised lags" : ""));
+    }
+  }
+  for (const AeroTable& table : deck.plant.tables) {
+    if (table.reduced_frequencies != deck.plant.tables.front().reduced_frequencies) {
+      at.Fail(at.key() + ": interpolate needs every table on the same reduced frequencies; "
+              "the table at Mach " + Number(table.mach) + " differs from the first");
+    }
+  }
+}
+
+std::vector<std::string> ReadEnvelopeFits(const YamlMap& map, const Deck& deck) {
+  std::vector<std::string> names;
+  if (auto fits = map.Optional("fits")) {
+    for (const YamlEntry& item : fits->AsSequence()) names.push_back(ReadFitName(item, deck.fits));
+  } else {
+    for (const FitSpec& fit : deck.fits) names.push_back(fit.name);
+  }
+  if (names.empty()) map.entry().Fail(map.entry().key() + " needs at least one fit (deck fits)");
+  for (const std::string& name : names) {
+    for (const FitSpec& fit : deck.fits) {
+      if (fit.name == name && !fit.k_ranges.empty()) {
+        map.entry().Fail(map.entry().key() + ": fit '" + name +
+                         "' is made on k sub-ranges, which the envelope does not take");
+      }
+    }
+  }
+  return names;
+}
+
+EnvelopeSpec ReadEnvelope(const YamlEntry& entry, const Deck& deck) {
+  const YamlMap map = entry.AsMap({"mach", "altitudes", "points", "speeds", "speed_kind",
+                                   "mach_table", "fits", "pk", "speed_tolerance",
+                                   "matched_points", "requirements", "margins"});
+  EnvelopeSpec spec;
+  spec.scales = SiScalesOf(deck.plant.units);
+  spec.points = ReadEnvelopePoints(map, spec.scales);
+  spec.fits = ReadEnvelopeFits(map, deck);
+  EnvelopeOptions& options = spec.options;
+  options.speeds = ReadIncreasing(map.Required("speeds"), kEnvelopeSpeeds);
+  if (auto kind = map.Optional("speed_kind")) {
+    options.speed_kind = ReadKind(*kind, {SpeedKind::kTrue, SpeedKind::kEquivalent,
+                                          SpeedKind::kMach},
+                                  +[](SpeedKind k) { return std::string(ToString(k)); });
+  }
+  if (auto rule = map.Optional("mach_table")) {
+    options.rule = ReadKind(*rule, {MachTableRule::kNearest, MachTableRule::kInterpolate},
+                            +[](MachTableRule r) { return std::string(ToString(r)); });
+    if (options.rule == MachTableRule::kInterpolate) CheckInterpolation(*rule, deck, spec);
+  }
+  if (auto pk = map.Optional("pk")) options.pk = pk->AsBool();
+  if (options.pk) {
+    for (const AeroTable& table : deck.plant.tables) {
+      if (table.reduced_frequencies.front() != 0.0) {
+        entry.Fail(entry.key() + ".pk: p-k needs Q at k = 0 in every table; the table at Mach " +
+                   Number(table.mach) + " starts at k = " +
+                   Number(table.reduced_frequencies.front()) + " (set pk: false, or "
+                   "zero_frequency: lowest_k)");
+      }
+    }
+  }
+  if (auto tolerance = map.Optional("speed_tolerance")) {
+    options.speed_tolerance = tolerance->AsPositiveDouble();
+    if (options.speed_tolerance >= 1.0) tolerance->FailExpected("a relative tolerance < 1");
+  }
+  if (auto matched = map.Optional("matched_points")) spec.matched_points = matched->AsBool();
+  if (auto requirements = map.Optional("requirements")) {
+    options.requirements = ReadEnvelopeRequirements(*requirements);
+  }
+  spec.closed_loop = deck.fcs.has_value();
+  if (spec.closed_loop && deck.fcs->sampled_data()) {
+    entry.Fail(entry.key() + ": the envelope closes analog loops only; this fcs has digital "
+               "segments (run adam run for its z-plane root locus)");
+  }
+  if (auto margins = map.Optional("margins")) {
+    if (!spec.closed_loop) margins->Fail(margins->key() + " needs an fcs");
+    const YamlMap m = margins->AsMap({"open_at", "frequencies"});
+    const YamlEntry open_at = m.Required("open_at");
+    options.margin_cuts = ReadSignalNames(open_at, LoopSignalNames(deck));
+    if (options.margin_cuts.empty()) open_at.FailExpected("a non-empty list of loop signals");
+    spec.margin_frequencies = ReadFrequencyGrid(m.Required("frequencies"));
+  }
+  return spec;
+}
+
 void ReadAnalyses(const YamlMap& map, Deck* deck) {
   if (std::optional<YamlEntry> flutter = map.Optional("flutter")) {
     const YamlMap map = flutter->AsMap({"density", "velocities", "pk", "speed_tolerance"});
@@ -2316,6 +2492,9 @@ void ReadAnalyses(const YamlMap& map, Deck* deck) {
   }
   if (std::optional<YamlEntry> closed_loop = map.Optional("closed_loop")) {
     deck->closed_loop = ReadClosedLoop(*closed_loop, *deck);
+  }
+  if (std::optional<YamlEntry> envelope = map.Optional("envelope")) {
+    deck->envelope = ReadEnvelope(*envelope, *deck);
   }
   if (const std::optional<YamlEntry> simulations = map.Optional("simulations")) {
     std::vector<std::string> names;
@@ -2416,7 +2595,7 @@ Deck ReadDeck(const std::string& path) {
     deck.fcs = FcsReader(plant.structure, matrices, deck.text).Read(*fcs);
   }
   if (std::optional<YamlEntry> analyses = top.Optional("analyses")) {
-    ReadAnalyses(analyses->AsMap({"flutter", "closed_loop", "simulations", "gust_sweeps"}), &deck);
+    ReadAnalyses(analyses->AsMap({"flutter", "closed_loop", "simulations", "gust_sweeps", "envelope"}), &deck);
   }
   if (std::optional<YamlEntry> outputs = top.Optional("outputs")) {
     deck.outputs = ReadOutputs(outputs->AsMap({"hdf5", "json"}));

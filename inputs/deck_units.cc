@@ -81,4 +81,9 @@ std::string DescribeInconsistentUnits(const UnitSystem& units) {
   return sentence.str();
 }
 
+SiScales SiScalesOf(const UnitSystem& units) {
+  return {SiScale("length", units.length), SiScale("mass", units.mass),
+          SiScale("time", units.time)};
+}
+
 }  // namespace adam

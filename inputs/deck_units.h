@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "models/aeroelastic_plant.h"
+#include "models/standard_atmosphere.h"
 
 namespace adam {
 
@@ -18,5 +19,9 @@ std::vector<std::string> KnownUnits(const std::string& quantity);
 // Empty when force = mass * length / time^2 holds (to 1e-6), else a sentence with both sides
 // in newtons. Throws std::invalid_argument for a unit not in KnownUnits.
 std::string DescribeInconsistentUnits(const UnitSystem& units);
+
+// The SI size of the system's length, mass and time units (for the standard atmosphere).
+// Throws std::invalid_argument for a unit not in KnownUnits.
+SiScales SiScalesOf(const UnitSystem& units);
 
 }  // namespace adam

@@ -16,7 +16,7 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-int Severity(Verdict v) { return static_cast<int>(v); }
+int Severity(RequirementVerdict v) { return static_cast<int>(v); }
 
 // The aerodynamics at one Mach: a fit per envelope fit and the table for p-k.
 struct PointAerodynamics {
@@ -231,17 +231,17 @@ const char* ToString(MachTableRule rule) {
   return rule == MachTableRule::kNearest ? "nearest" : "interpolate";
 }
 
-const char* ToString(Verdict verdict) {
+const char* ToString(RequirementVerdict verdict) {
   switch (verdict) {
-    case Verdict::kNotApplicable: return "n/a";
-    case Verdict::kPass: return "pass";
-    case Verdict::kInconclusive: return "inconclusive";
-    case Verdict::kFail: return "fail";
+    case RequirementVerdict::kNotApplicable: return "n/a";
+    case RequirementVerdict::kPass: return "pass";
+    case RequirementVerdict::kInconclusive: return "inconclusive";
+    case RequirementVerdict::kFail: return "fail";
   }
   return "?";
 }
 
-Verdict Worst(Verdict a, Verdict b) { return Severity(a) >= Severity(b) ? a : b; }
+RequirementVerdict Worst(RequirementVerdict a, RequirementVerdict b) { return Severity(a) >= Severity(b) ? a : b; }
 
 double SpeedLine::EquivalentAt(const FlightAtmosphere& atmosphere) const {
   if (mach <= 0.0) return eas;
@@ -265,40 +265,42 @@ std::vector<std::string> EnvelopeMethods(const EnvelopeModel& model,
   return methods;
 }
 
-Verdict FlutterMarginVerdict(const EnvelopeFlutter& flutter, double required_eas,
+RequirementVerdict FlutterMarginVerdict(const EnvelopeFlutter& flutter, double required_eas,
                              double sweep_top_eas) {
-  if (required_eas <= 0.0) return Verdict::kNotApplicable;
+  if (required_eas <= 0.0) return RequirementVerdict::kNotApplicable;
   if (std::isnan(flutter.speed_eas)) {
-    return sweep_top_eas >= required_eas ? Verdict::kPass : Verdict::kInconclusive;
+    return sweep_top_eas >= required_eas ? RequirementVerdict::kPass : RequirementVerdict::kInconclusive;
   }
-  return flutter.speed_eas >= required_eas ? Verdict::kPass : Verdict::kFail;
+  return flutter.speed_eas >= required_eas ? RequirementVerdict::kPass : RequirementVerdict::kFail;
 }
 
-Verdict DampingVerdict(double min_damping, double required) {
-  if (std::isnan(min_damping)) return Verdict::kNotApplicable;
-  return min_damping >= required ? Verdict::kPass : Verdict::kFail;
+RequirementVerdict DampingVerdict(double min_damping, double required) {
+  if (std::isnan(min_damping)) return RequirementVerdict::kNotApplicable;
+  return min_damping >= required ? RequirementVerdict::kPass : RequirementVerdict::kFail;
 }
 
-Verdict MarginVerdict(double speed_eas, double limit_eas, bool closed_loop_stable,
+RequirementVerdict MarginVerdict(double speed_eas, double limit_eas, bool closed_loop_stable,
                       const std::vector<LoopMargins>& loops,
                       const EnvelopeRequirements& requirements) {
-  if (!closed_loop_stable) return Verdict::kFail;
+  if (!closed_loop_stable) return RequirementVerdict::kFail;
   if (limit_eas > 0.0 && speed_eas > requirements.margin_stability_factor * limit_eas) {
-    return Verdict::kPass;   // only stability is required there
+    return RequirementVerdict::kPass;   // only stability is required there
   }
   const MarginRequirement& required = limit_eas > 0.0 && speed_eas >= limit_eas
                                           ? requirements.margins_at_limit
                                           : requirements.margins;
   for (const LoopMargins& loop : loops) {
-    if (!MeetsRequirement(loop, required)) return Verdict::kFail;
+    if (!MeetsRequirement(loop, required)) return RequirementVerdict::kFail;
   }
-  return Verdict::kPass;
+  return RequirementVerdict::kPass;
 }
 
 void ApplyFlutterVerdicts(EnvelopePointResult* result, const EnvelopeRequirements& requirements) {
   const double required = requirements.RequiredFlutterEas(result->atmosphere);
-  result->flutter_margin = Verdict::kNotApplicable;
-  result->damping = Verdict::kNotApplicable;
+  result->required_flutter_eas = required;
+  result->limit_eas = requirements.limit.EquivalentAt(result->atmosphere);
+  result->flutter_margin = RequirementVerdict::kNotApplicable;
+  result->damping = RequirementVerdict::kNotApplicable;
   for (EnvelopeFlutter& f : result->flutter) {
     f.margin_verdict = FlutterMarginVerdict(f, required, result->sweep_top_eas);
     f.damping_verdict = DampingVerdict(f.min_damping, requirements.min_damping);

@@ -42,11 +42,11 @@ enum class MachTableRule { kNearest, kInterpolate };
 // "nearest", "interpolate": the deck's names.
 const char* ToString(MachTableRule rule);
 
-enum class Verdict { kNotApplicable, kPass, kInconclusive, kFail };
+enum class RequirementVerdict { kNotApplicable, kPass, kInconclusive, kFail };
 // "n/a", "pass", "inconclusive", "fail".
-const char* ToString(Verdict verdict);
+const char* ToString(RequirementVerdict verdict);
 // The more severe of two verdicts.
-Verdict Worst(Verdict a, Verdict b);
+RequirementVerdict Worst(RequirementVerdict a, RequirementVerdict b);
 
 struct EnvelopePoint {
   double mach = 0.0;
@@ -110,8 +110,8 @@ struct EnvelopeFlutter {
   double frequency_rad_s = std::numeric_limits<double>::quiet_NaN();
   std::string mode;
   double min_damping = std::numeric_limits<double>::quiet_NaN();    // -g up to V_L(h)
-  Verdict margin_verdict = Verdict::kNotApplicable;
-  Verdict damping_verdict = Verdict::kNotApplicable;
+  RequirementVerdict margin_verdict = RequirementVerdict::kNotApplicable;
+  RequirementVerdict damping_verdict = RequirementVerdict::kNotApplicable;
 };
 
 struct EnvelopePointResult {
@@ -121,6 +121,8 @@ struct EnvelopePointResult {
   double speed_eas = 0.0;
   double aero_mach = 0.0;          // the Mach of the aerodynamics used (nearest table's, or own)
   double sweep_top_eas = 0.0;      // EAS of the sweep's last speed
+  double required_flutter_eas = 0.0;   // (1 + margin) V_line(h); 0 without a line
+  double limit_eas = 0.0;              // V_L(h) [L/T] EAS; 0 without one
   std::vector<EnvelopeFlutter> flutter;   // per EnvelopeMethods
   // Closed-loop margins at the point's speed (NaN without a loop or cuts): the smallest upper
   // and the largest lower gain margin over the cuts, the smallest |phase margin|.
@@ -128,12 +130,12 @@ struct EnvelopePointResult {
   double gain_margin_lower_db = std::numeric_limits<double>::quiet_NaN();
   double phase_margin_deg = std::numeric_limits<double>::quiet_NaN();
   bool closed_loop_stable = false;
-  Verdict flutter_margin = Verdict::kNotApplicable;
-  Verdict damping = Verdict::kNotApplicable;
-  Verdict margins = Verdict::kNotApplicable;
+  RequirementVerdict flutter_margin = RequirementVerdict::kNotApplicable;
+  RequirementVerdict damping = RequirementVerdict::kNotApplicable;
+  RequirementVerdict margins = RequirementVerdict::kNotApplicable;
   double seconds = 0.0;            // wall time of the evaluation (a timing: varies run to run)
 
-  Verdict overall() const { return Worst(flutter_margin, Worst(damping, margins)); }
+  RequirementVerdict overall() const { return Worst(flutter_margin, Worst(damping, margins)); }
 };
 
 // Evaluates one point (every method, the margins and the verdicts), on one thread. Throws what
@@ -143,10 +145,10 @@ EnvelopePointResult EvaluateEnvelopePoint(const EnvelopeModel& model,
                                           const EnvelopePoint& point);
 
 // Verdicts from a flutter result, shared by EvaluateEnvelopePoint and its tests.
-Verdict FlutterMarginVerdict(const EnvelopeFlutter& flutter, double required_eas,
+RequirementVerdict FlutterMarginVerdict(const EnvelopeFlutter& flutter, double required_eas,
                              double sweep_top_eas);
-Verdict DampingVerdict(double min_damping, double required);
-Verdict MarginVerdict(double speed_eas, double limit_eas, bool closed_loop_stable,
+RequirementVerdict DampingVerdict(double min_damping, double required);
+RequirementVerdict MarginVerdict(double speed_eas, double limit_eas, bool closed_loop_stable,
                       const std::vector<LoopMargins>& loops,
                       const EnvelopeRequirements& requirements);
 // The verdicts of a point from its methods' (flutter margin and damping).

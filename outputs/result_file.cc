@@ -1433,6 +1433,371 @@ void ResultFile::Commit(bool analyses_failed) {
   impl_->committed = true;
 }
 
+// ---- envelope ------------------------------------------------------------------------------
+
+namespace {
+
+constexpr char kEnvelope[] = "/envelope";
+
+// One column of /envelope/points, /envelope/flutter or /envelope/timing: where it lives in a
+// result, so that writing a row and reading it back for --resume are one table.
+template <typename Row, typename Value>
+struct Column {
+  const char* name;
+  std::string unit;
+  Value& (*field)(Row&);
+};
+using PointNumber = Column<EnvelopePointResult, double>;
+using PointVerdict = Column<EnvelopePointResult, RequirementVerdict>;
+using MethodNumber = Column<EnvelopeFlutter, double>;
+using MethodVerdict = Column<EnvelopeFlutter, RequirementVerdict>;
+
+std::vector<PointNumber> PointNumbers(const UnitSystem& u) {
+  using R = EnvelopePointResult;
+  const std::string v = u.velocity();
+  return {
+      {"mach", kNondimensional, [](R& r) -> double& { return r.point.mach; }},
+      {"altitude", u.length, [](R& r) -> double& { return r.point.altitude; }},
+      {"density", u.density(), [](R& r) -> double& { return r.atmosphere.density; }},
+      {"speed_of_sound", v, [](R& r) -> double& { return r.atmosphere.speed_of_sound; }},
+      {"temperature", "K", [](R& r) -> double& { return r.atmosphere.temperature_k; }},
+      {"pressure", u.pressure(), [](R& r) -> double& { return r.atmosphere.pressure; }},
+      {"speed", v, [](R& r) -> double& { return r.speed; }},
+      {"speed_eas", v, [](R& r) -> double& { return r.speed_eas; }},
+      {"aero_mach", kNondimensional, [](R& r) -> double& { return r.aero_mach; }},
+      {"sweep_top_eas", v, [](R& r) -> double& { return r.sweep_top_eas; }},
+      {"required_flutter_eas", v, [](R& r) -> double& { return r.required_flutter_eas; }},
+      {"limit_eas", v, [](R& r) -> double& { return r.limit_eas; }},
+      {"gain_margin_upper", "dB", [](R& r) -> double& { return r.gain_margin_upper_db; }},
+      {"gain_margin_lower", "dB", [](R& r) -> double& { return r.gain_margin_lower_db; }},
+      {"phase_margin", "deg", [](R& r) -> double& { return r.phase_margin_deg; }},
+  };
+}
+
+const std::vector<PointVerdict>& PointVerdicts() {
+  using R = EnvelopePointResult;
+  static const std::vector<PointVerdict> columns = {
+      {"verdict_flutter_margin", "", [](R& r) -> RequirementVerdict& { return r.flutter_margin; }},
+      {"verdict_damping", "", [](R& r) -> RequirementVerdict& { return r.damping; }},
+      {"verdict_margins", "", [](R& r) -> RequirementVerdict& { return r.margins; }},
+  };
+  return columns;
+}
+
+std::vector<MethodNumber> MethodNumbers(const UnitSystem& u) {
+  using F = EnvelopeFlutter;
+  return {
+      {"speed", u.velocity(), [](F& f) -> double& { return f.speed; }},
+      {"speed_eas", u.velocity(), [](F& f) -> double& { return f.speed_eas; }},
+      {"mach", kNondimensional, [](F& f) -> double& { return f.mach; }},
+      {"frequency", u.rate(), [](F& f) -> double& { return f.frequency_rad_s; }},
+      {"min_damping", kNondimensional, [](F& f) -> double& { return f.min_damping; }},
+  };
+}
+
+const std::vector<MethodVerdict>& MethodVerdicts() {
+  using F = EnvelopeFlutter;
+  static const std::vector<MethodVerdict> columns = {
+      {"verdict_flutter_margin", "", [](F& f) -> RequirementVerdict& { return f.margin_verdict; }},
+      {"verdict_damping", "", [](F& f) -> RequirementVerdict& { return f.damping_verdict; }},
+  };
+  return columns;
+}
+
+RequirementVerdict VerdictNamed(const std::string& name, const std::string& file) {
+  for (RequirementVerdict v : {RequirementVerdict::kNotApplicable, RequirementVerdict::kPass, RequirementVerdict::kInconclusive,
+                    RequirementVerdict::kFail}) {
+    if (name == ToString(v)) return v;
+  }
+  throw OutputError("result file " + file + ": unknown verdict '" + name + "'");
+}
+
+// A dataset of `dims` filled with `fill` until written (strings: empty).
+void CreateFilled(const Location& at, const std::string& name, const std::vector<hsize_t>& dims,
+                  hid_t type, const void* fill, const std::string& unit) {
+  const std::string what = "create dataset " + at.Child(name);
+  Handle properties = Checked(H5Pcreate(H5P_DATASET_CREATE), H5Pclose, at.file, what);
+  if (fill != nullptr) {
+    CheckStatus(H5Pset_fill_value(properties.get(), type, fill), at.file, what);
+  }
+  CheckStatus(H5Pset_fill_time(properties.get(), H5D_FILL_TIME_ALLOC), at.file, what);
+  Handle space = Dataspace(dims, at.file);
+  Handle dataset = Checked(H5Dcreate2(at.id, name.c_str(), type, space.get(), H5P_DEFAULT,
+                                      properties.get(), H5P_DEFAULT),
+                           H5Dclose, at.file, what);
+  if (!unit.empty()) WriteStringAttribute({dataset.get(), at.file, at.Child(name)}, "unit", unit);
+}
+
+// Writes `count` consecutive elements of row `row` (of a 1-D or rows x count dataset).
+void WriteRow(hid_t file, const std::string& file_name, const std::string& path, hsize_t row,
+              hsize_t count, bool two_d, hid_t memory_type, const void* data) {
+  const std::string what = "write a row of " + path;
+  Handle dataset = Checked(H5Dopen2(file, path.c_str(), H5P_DEFAULT), H5Dclose, file_name, what);
+  Handle space = Checked(H5Dget_space(dataset.get()), H5Sclose, file_name, what);
+  const hsize_t start[2] = {row, 0}, size[2] = {1, count};
+  CheckStatus(H5Sselect_hyperslab(space.get(), H5S_SELECT_SET, start, nullptr, size, nullptr),
+              file_name, what);
+  Handle memory = Dataspace({two_d ? count : 1}, file_name);
+  CheckStatus(H5Dwrite(dataset.get(), memory_type, memory.get(), space.get(), H5P_DEFAULT, data),
+              file_name, what);
+}
+
+void WriteStringRow(hid_t file, const std::string& file_name, const std::string& path,
+                    hsize_t row, const std::vector<std::string>& values, bool two_d) {
+  Handle type = Utf8StringType(file_name);
+  const std::vector<const char*> pointers = CStrings(values);
+  WriteRow(file, file_name, path, row, values.size(), two_d, type.get(), pointers.data());
+}
+
+std::vector<double> ReadAllDoubles(hid_t file, const std::string& file_name,
+                                   const std::string& path, std::size_t count) {
+  const std::string what = "read " + path;
+  Handle dataset = Checked(H5Dopen2(file, path.c_str(), H5P_DEFAULT), H5Dclose, file_name, what);
+  std::vector<double> values(count);
+  CheckStatus(H5Dread(dataset.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT,
+                      values.data()),
+              file_name, what);
+  return values;
+}
+
+std::vector<std::string> ReadAllStrings(hid_t file, const std::string& file_name,
+                                        const std::string& path, std::size_t count) {
+  const std::string what = "read " + path;
+  Handle dataset = Checked(H5Dopen2(file, path.c_str(), H5P_DEFAULT), H5Dclose, file_name, what);
+  Handle type = Utf8StringType(file_name);
+  std::vector<char*> pointers(count, nullptr);
+  CheckStatus(H5Dread(dataset.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, pointers.data()),
+              file_name, what);
+  std::vector<std::string> values;
+  for (char* p : pointers) values.push_back(p ? p : "");
+  Handle space = Checked(H5Dget_space(dataset.get()), H5Sclose, file_name, what);
+  H5Dvlen_reclaim(type.get(), space.get(), H5P_DEFAULT, pointers.data());
+  return values;
+}
+
+std::vector<std::string> ReadStringsAttribute(hid_t object, const std::string& file_name,
+                                              const std::string& name) {
+  const std::string what = "read attribute " + name;
+  Handle attribute = Checked(H5Aopen(object, name.c_str(), H5P_DEFAULT), H5Aclose, file_name, what);
+  Handle space = Checked(H5Aget_space(attribute.get()), H5Sclose, file_name, what);
+  const hssize_t count = H5Sget_simple_extent_npoints(space.get());
+  Handle type = Utf8StringType(file_name);
+  std::vector<char*> pointers(static_cast<std::size_t>(std::max<hssize_t>(count, 0)), nullptr);
+  if (!pointers.empty()) {
+    CheckStatus(H5Aread(attribute.get(), type.get(), pointers.data()), file_name, what);
+  }
+  std::vector<std::string> values;
+  for (char* p : pointers) values.push_back(p ? p : "");
+  if (!pointers.empty()) H5Dvlen_reclaim(type.get(), space.get(), H5P_DEFAULT, pointers.data());
+  return values;
+}
+
+std::string Sub(const char* group, const char* name) {
+  return std::string(kEnvelope) + "/" + group + "/" + name;
+}
+
+}  // namespace
+
+void ResultFile::StartEnvelope(const EnvelopeLayout& layout) {
+  QuietHdf5 quiet;
+  const UnitSystem& units = impl_->units;
+  Group envelope(impl_->Root(), "envelope");
+  const Location at = envelope.at();
+  WriteStringsAttribute(at, "methods", layout.methods);
+  WriteStringAttribute(at, "mach_table", ToString(layout.rule));
+  WriteStringAttribute(at, "speed_kind", ToString(layout.speed_kind));
+  const EnvelopeRequirements& r = layout.requirements;
+  WriteQuantityAttribute(at, "dive_eas", r.dive.eas, units.velocity());
+  WriteDoubleAttribute(at, "dive_mach", r.dive.mach);
+  WriteQuantityAttribute(at, "limit_eas", r.limit.eas, units.velocity());
+  WriteDoubleAttribute(at, "limit_mach", r.limit.mach);
+  WriteStringAttribute(at, "margin_over", r.margin_on_limit ? "limit" : "dive");
+  WriteDoubleAttribute(at, "flutter_margin", r.flutter_margin);
+  WriteDoubleAttribute(at, "required_damping", r.min_damping);
+  WriteQuantityAttribute(at, "gain_margin", r.margins.gain_margin_db, "dB");
+  WriteQuantityAttribute(at, "phase_margin", r.margins.phase_margin_deg, "deg");
+  WriteQuantityAttribute(at, "gain_margin_at_limit", r.margins_at_limit.gain_margin_db, "dB");
+  WriteQuantityAttribute(at, "phase_margin_at_limit", r.margins_at_limit.phase_margin_deg, "deg");
+  WriteVector(at, "speeds", layout.speeds,
+              layout.speed_kind == SpeedKind::kMach ? kNondimensional : units.velocity());
+  const hsize_t n = layout.points.size(), m = layout.methods.size();
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const long long zero = 0;
+  Handle strings = Utf8StringType(impl_->path);
+  Group points(at, "points");
+  for (const PointNumber& c : PointNumbers(units)) {
+    CreateFilled(points.at(), c.name, {n}, H5T_IEEE_F64LE, &nan, c.unit);
+  }
+  CreateFilled(points.at(), "closed_loop_stable", {n}, H5T_STD_I64LE, &zero, "");
+  CreateFilled(points.at(), "complete", {n}, H5T_STD_I64LE, &zero, "");
+  for (const PointVerdict& c : PointVerdicts()) {
+    CreateFilled(points.at(), c.name, {n}, strings.get(), nullptr, "");
+  }
+  CreateFilled(points.at(), "verdict", {n}, strings.get(), nullptr, "");
+  Group flutter(at, "flutter");
+  for (const MethodNumber& c : MethodNumbers(units)) {
+    CreateFilled(flutter.at(), c.name, {n, m}, H5T_IEEE_F64LE, &nan, c.unit);
+  }
+  CreateFilled(flutter.at(), "mode", {n, m}, strings.get(), nullptr, "");
+  for (const MethodVerdict& c : MethodVerdicts()) {
+    CreateFilled(flutter.at(), c.name, {n, m}, strings.get(), nullptr, "");
+  }
+  Group timing(at, "timing");
+  CreateFilled(timing.at(), "seconds", {n}, H5T_IEEE_F64LE, &nan, "s");
+  FlushFile(impl_->file.get(), impl_->path);
+}
+
+void ResultFile::WriteEnvelopePoint(int index, const EnvelopePointResult& result) {
+  QuietHdf5 quiet;
+  const hid_t file = impl_->file.get();
+  const std::string& name = impl_->path;
+  const hsize_t row = static_cast<hsize_t>(index);
+  EnvelopePointResult r = result;   // the accessors give references
+  for (const PointNumber& c : PointNumbers(impl_->units)) {
+    WriteRow(file, name, Sub("points", c.name), row, 1, false, H5T_NATIVE_DOUBLE, &c.field(r));
+  }
+  const long long stable = r.closed_loop_stable ? 1 : 0, complete = 1;
+  WriteRow(file, name, Sub("points", "closed_loop_stable"), row, 1, false, H5T_NATIVE_LLONG,
+           &stable);
+  for (const PointVerdict& c : PointVerdicts()) {
+    WriteStringRow(file, name, Sub("points", c.name), row, {ToString(c.field(r))}, false);
+  }
+  WriteStringRow(file, name, Sub("points", "verdict"), row, {ToString(r.overall())}, false);
+  for (const MethodNumber& c : MethodNumbers(impl_->units)) {
+    std::vector<double> values;
+    for (EnvelopeFlutter& f : r.flutter) values.push_back(c.field(f));
+    WriteRow(file, name, Sub("flutter", c.name), row, values.size(), true, H5T_NATIVE_DOUBLE,
+             values.data());
+  }
+  std::vector<std::string> modes;
+  for (const EnvelopeFlutter& f : r.flutter) modes.push_back(f.mode);
+  WriteStringRow(file, name, Sub("flutter", "mode"), row, modes, true);
+  for (const MethodVerdict& c : MethodVerdicts()) {
+    std::vector<std::string> values;
+    for (EnvelopeFlutter& f : r.flutter) values.push_back(ToString(c.field(f)));
+    WriteStringRow(file, name, Sub("flutter", c.name), row, values, true);
+  }
+  WriteRow(file, name, Sub("timing", "seconds"), row, 1, false, H5T_NATIVE_DOUBLE, &r.seconds);
+  // Last: a point is complete only when all of its row is written.
+  WriteRow(file, name, Sub("points", "complete"), row, 1, false, H5T_NATIVE_LLONG, &complete);
+  FlushFile(file, name);
+}
+
+void ResultFile::FinishEnvelope(const std::vector<MatchedPoint>& matched,
+                                const std::vector<EnvelopePointResult>& results) {
+  QuietHdf5 quiet;
+  const UnitSystem& units = impl_->units;
+  Group envelope(impl_->Root(), "envelope");
+  RequirementVerdict margin = RequirementVerdict::kNotApplicable, damping = margin, margins = margin;
+  for (const EnvelopePointResult& r : results) {
+    margin = Worst(margin, r.flutter_margin);
+    damping = Worst(damping, r.damping);
+    margins = Worst(margins, r.margins);
+  }
+  WriteStringAttribute(envelope.at(), "verdict_flutter_margin", ToString(margin));
+  WriteStringAttribute(envelope.at(), "verdict_damping", ToString(damping));
+  WriteStringAttribute(envelope.at(), "verdict_margins", ToString(margins));
+  WriteStringAttribute(envelope.at(), "verdict", ToString(Worst(margin, Worst(damping, margins))));
+  Group group(envelope.at(), "matched_points");
+  std::vector<double> mach, altitude, speed, eas;
+  std::vector<std::string> method;
+  std::vector<long long> found, evaluations;
+  for (const MatchedPoint& p : matched) {
+    mach.push_back(p.mach);
+    method.push_back(p.method);
+    found.push_back(p.found ? 1 : 0);
+    altitude.push_back(p.altitude);
+    speed.push_back(p.speed);
+    eas.push_back(p.speed_eas);
+    evaluations.push_back(p.evaluations);
+  }
+  WriteVector(group.at(), "mach", mach, kNondimensional);
+  WriteStrings(group.at(), "method", method);
+  WriteIntegers(group.at(), "found", found);
+  WriteVector(group.at(), "altitude", altitude, units.length);
+  WriteVector(group.at(), "speed", speed, units.velocity());
+  WriteVector(group.at(), "speed_eas", eas, units.velocity());
+  WriteIntegers(group.at(), "evaluations", evaluations);
+  FlushFile(impl_->file.get(), impl_->path);
+}
+
+std::vector<std::optional<EnvelopePointResult>> ReadEnvelopeRows(const std::string& path,
+                                                                 const EnvelopeLayout& layout) {
+  QuietHdf5 quiet;
+  Handle file = Checked(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose, path,
+                        "open the file to resume");
+  Handle envelope = Checked(H5Gopen2(file.get(), kEnvelope, H5P_DEFAULT), H5Gclose, path,
+                            "open /envelope to resume (was the run an envelope?)");
+  const std::size_t n = layout.points.size(), m = layout.methods.size();
+  const auto differs = [&](const std::string& what) {
+    return OutputError("result file " + path + ": cannot resume: its envelope has other " + what +
+                       " than the deck's");
+  };
+  if (ReadStringsAttribute(envelope.get(), path, "methods") != layout.methods) {
+    throw differs("methods");
+  }
+  Handle speeds = Checked(H5Dopen2(envelope.get(), "speeds", H5P_DEFAULT), H5Dclose, path,
+                          "open /envelope/speeds");
+  Handle speed_space = Checked(H5Dget_space(speeds.get()), H5Sclose, path, "read /envelope/speeds");
+  if (static_cast<std::size_t>(H5Sget_simple_extent_npoints(speed_space.get())) !=
+          layout.speeds.size() ||
+      ReadAllDoubles(file.get(), path, "/envelope/speeds", layout.speeds.size()) != layout.speeds) {
+    throw differs("speeds");
+  }
+  Handle mach = Checked(H5Dopen2(file.get(), "/envelope/points/mach", H5P_DEFAULT), H5Dclose, path,
+                        "open /envelope/points/mach");
+  Handle mach_space = Checked(H5Dget_space(mach.get()), H5Sclose, path, "read its size");
+  if (static_cast<std::size_t>(H5Sget_simple_extent_npoints(mach_space.get())) != n) {
+    throw differs("points");
+  }
+  std::vector<EnvelopePointResult> rows(n);
+  for (EnvelopePointResult& r : rows) r.flutter.resize(m);
+  for (const PointNumber& c : PointNumbers(UnitSystem{})) {
+    const std::vector<double> values = ReadAllDoubles(file.get(), path, Sub("points", c.name), n);
+    for (std::size_t i = 0; i < n; ++i) c.field(rows[i]) = values[i];
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    if (rows[i].point.mach != layout.points[i].mach ||
+        rows[i].point.altitude != layout.points[i].altitude) {
+      const bool written = !std::isnan(rows[i].point.mach);
+      if (written) throw differs("points");
+    }
+  }
+  const std::vector<double> stable =
+      ReadAllDoubles(file.get(), path, Sub("points", "closed_loop_stable"), n);
+  const std::vector<double> complete = ReadAllDoubles(file.get(), path, Sub("points", "complete"), n);
+  const std::vector<double> seconds = ReadAllDoubles(file.get(), path, Sub("timing", "seconds"), n);
+  for (const PointVerdict& c : PointVerdicts()) {
+    const std::vector<std::string> names = ReadAllStrings(file.get(), path, Sub("points", c.name), n);
+    for (std::size_t i = 0; i < n; ++i) {
+      if (complete[i] != 0.0) c.field(rows[i]) = VerdictNamed(names[i], path);
+    }
+  }
+  for (const MethodNumber& c : MethodNumbers(UnitSystem{})) {
+    const std::vector<double> values =
+        ReadAllDoubles(file.get(), path, Sub("flutter", c.name), n * m);
+    for (std::size_t i = 0; i < n * m; ++i) c.field(rows[i / m].flutter[i % m]) = values[i];
+  }
+  const std::vector<std::string> modes = ReadAllStrings(file.get(), path, Sub("flutter", "mode"), n * m);
+  for (std::size_t i = 0; i < n * m; ++i) rows[i / m].flutter[i % m].mode = modes[i];
+  for (const MethodVerdict& c : MethodVerdicts()) {
+    const std::vector<std::string> names =
+        ReadAllStrings(file.get(), path, Sub("flutter", c.name), n * m);
+    for (std::size_t i = 0; i < n * m; ++i) {
+      if (complete[i / m] != 0.0) c.field(rows[i / m].flutter[i % m]) = VerdictNamed(names[i], path);
+    }
+  }
+  std::vector<std::optional<EnvelopePointResult>> kept(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (complete[i] == 0.0) continue;
+    rows[i].closed_loop_stable = stable[i] != 0.0;
+    rows[i].seconds = seconds[i];
+    rows[i].atmosphere.altitude = rows[i].point.altitude;
+    kept[i] = std::move(rows[i]);
+  }
+  return kept;
+}
+
 // ---- TimeHistoryWriter ---------------------------------------------------------------------
 
 struct TimeHistoryWriter::Impl {

@@ -36,6 +36,7 @@
 // Failures of the HDF5 library throw OutputError (a std::runtime_error) naming the file, the object and
 // HDF5's own message; inconsistent arguments throw std::invalid_argument with the sizes.
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -48,6 +49,7 @@
 #include "models/aeroelastic_plant.h"
 #include "models/closed_loop_analysis.h"
 #include "models/fit_order_search.h"
+#include "models/flight_envelope.h"
 #include "models/flutter_analysis.h"
 #include "models/gust_response.h"
 #include "models/pk_method.h"
@@ -106,6 +108,23 @@ struct FrequencyResponseInfo {
   // G with loop transfer L = -G (engine/interconnection.h).
   std::vector<std::string> open_at;
 };
+
+// What /envelope holds: its points and methods, fixed before the first point is computed, so
+// that every dataset is created at its full size and a point's row is written when it ends.
+struct EnvelopeLayout {
+  std::vector<EnvelopePoint> points;
+  std::vector<std::string> methods;      // EnvelopeMethods
+  std::vector<double> speeds;            // the sweep as given
+  SpeedKind speed_kind = SpeedKind::kEquivalent;
+  MachTableRule rule = MachTableRule::kNearest;
+  EnvelopeRequirements requirements;
+};
+
+// The rows of /envelope in `path` whose point is marked complete (nullopt for the others), for
+// --resume. Throws OutputError when the file cannot be read or holds another envelope (other
+// points, methods or sweep).
+std::vector<std::optional<EnvelopePointResult>> ReadEnvelopeRows(const std::string& path,
+                                                                 const EnvelopeLayout& layout);
 
 class ResultFile;
 
@@ -228,6 +247,15 @@ class ResultFile {
   void WriteSpectra(const std::string& simulation, const ResponseSpectra& spectra);
   // /gust_sweeps/<name>: peaks and troughs per gradient length and output, and the envelope.
   void WriteGustSweep(const GustSweepResult& sweep);
+  // /envelope (docs/hdf5-layout.md): its attributes and every dataset at full size, NaN (or
+  // empty, or complete = 0) until a point's row is written.
+  void StartEnvelope(const EnvelopeLayout& layout);
+  // Row `index` of every /envelope dataset, complete[index] = 1, then a flush: a killed run
+  // keeps every point written before it.
+  void WriteEnvelopePoint(int index, const EnvelopePointResult& result);
+  // /envelope/matched_points and the overall verdicts (attributes verdict_*).
+  void FinishEnvelope(const std::vector<MatchedPoint>& matched,
+                      const std::vector<EnvelopePointResult>& results);
   // Creates /simulations/<spec.name> and flushes the file, so that everything written before
   // the (long) simulation is on disk when it starts. The writer shares the open file; Commit()
   // requires every writer to have been finished. Throws std::invalid_argument if

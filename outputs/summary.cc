@@ -590,4 +590,104 @@ std::string FormatClosedLoopJson(const std::vector<Crossing>& crossings,
   return out.str();
 }
 
+namespace {
+
+// The lowest flutter EAS over the methods, and the method's index (-1: none).
+int LowestMethod(const EnvelopePointResult& p) {
+  int best = -1;
+  for (int m = 0; m < static_cast<int>(p.flutter.size()); ++m) {
+    if (std::isnan(p.flutter[m].speed_eas)) continue;
+    if (best < 0 || p.flutter[m].speed_eas < p.flutter[best].speed_eas) best = m;
+  }
+  return best;
+}
+
+RequirementVerdict OverallOf(const std::vector<EnvelopePointResult>& points) {
+  RequirementVerdict v = RequirementVerdict::kNotApplicable;
+  for (const EnvelopePointResult& p : points) v = Worst(v, p.overall());
+  return v;
+}
+
+}  // namespace
+
+std::string FormatEnvelopeTable(const std::vector<EnvelopePointResult>& points,
+                                const std::vector<std::string>& methods,
+                                const std::vector<MatchedPoint>& matched, const UnitSystem& units) {
+  std::ostringstream out;
+  const std::string v = units.velocity();
+  out << "envelope (" << points.size() << " points; speeds EAS [" << v << "]):\n"
+      << "   mach   altitude   point EAS  flutter EAS  required  method           margin  "
+         "damping  margins\n";
+  for (const EnvelopePointResult& p : points) {
+    const int m = LowestMethod(p);
+    out << Format("%7.3f", p.point.mach) << Format("%11.1f", p.point.altitude)
+        << Format("%12.2f", p.speed_eas)
+        << (m < 0 ? std::string("         none") : Format("%13.2f", p.flutter[m].speed_eas))
+        << Format("%10.2f", p.required_flutter_eas) << "  "
+        << std::left << std::setw(16) << (m < 0 ? "-" : methods[m]) << std::right << " "
+        << std::setw(7) << ToString(p.flutter_margin) << std::setw(9) << ToString(p.damping)
+        << std::setw(9) << ToString(p.margins) << "\n";
+  }
+  if (!matched.empty()) out << "matched points (flutter at V = M a(h)):\n";
+  for (const MatchedPoint& p : matched) {
+    out << "  M " << Format("%.3f", p.mach) << "  " << std::left << std::setw(16) << p.method
+        << std::right;
+    if (p.found) {
+      out << " h = " << Format("%.1f", p.altitude) << " " << units.length << ", V = "
+          << Format("%.2f", p.speed) << " " << v << " TAS, " << Format("%.2f", p.speed_eas)
+          << " EAS\n";
+    } else {
+      out << " none within the altitudes\n";
+    }
+  }
+  out << "envelope verdict: " << ToString(OverallOf(points)) << "\n";
+  return out.str();
+}
+
+std::string FormatEnvelopeJson(const std::vector<EnvelopePointResult>& points,
+                               const std::vector<std::string>& methods,
+                               const std::vector<MatchedPoint>& matched, const UnitSystem& units) {
+  std::ostringstream out;
+  out << "{\"envelope\": {\"methods\": [";
+  for (std::size_t m = 0; m < methods.size(); ++m) out << (m ? ", " : "") << JsonString(methods[m]);
+  out << "],\n \"points\": [";
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const EnvelopePointResult& p = points[i];
+    out << (i ? ",\n  " : "\n  ") << "{\"mach\": " << JsonNumber(p.point.mach)
+        << ", \"altitude\": " << JsonNumber(p.point.altitude)
+        << ", \"density\": " << JsonNumber(p.atmosphere.density)
+        << ", \"speed_eas\": " << JsonNumber(p.speed_eas)
+        << ", \"required_flutter_eas\": " << JsonNumber(p.required_flutter_eas)
+        << ", \"verdict\": " << JsonString(ToString(p.overall()))
+        << ", \"verdicts\": {\"flutter_margin\": " << JsonString(ToString(p.flutter_margin))
+        << ", \"damping\": " << JsonString(ToString(p.damping))
+        << ", \"margins\": " << JsonString(ToString(p.margins)) << "}, \"flutter\": [";
+    for (std::size_t m = 0; m < p.flutter.size(); ++m) {
+      const EnvelopeFlutter& f = p.flutter[m];
+      out << (m ? ", " : "") << "{\"method\": " << JsonString(methods[m])
+          << ", \"speed\": " << JsonNumber(f.speed) << ", \"speed_eas\": " << JsonNumber(f.speed_eas)
+          << ", \"mach\": " << JsonNumber(f.mach)
+          << ", \"frequency_rad_s\": " << JsonNumber(f.frequency_rad_s)
+          << ", \"mode\": " << JsonStringOrNull(f.mode)
+          << ", \"min_damping\": " << JsonNumber(f.min_damping)
+          << ", \"verdict_flutter_margin\": " << JsonString(ToString(f.margin_verdict))
+          << ", \"verdict_damping\": " << JsonString(ToString(f.damping_verdict)) << "}";
+    }
+    out << "]}";
+  }
+  out << "],\n \"matched_points\": [";
+  for (std::size_t i = 0; i < matched.size(); ++i) {
+    const MatchedPoint& p = matched[i];
+    out << (i ? ", " : "") << "{\"mach\": " << JsonNumber(p.mach)
+        << ", \"method\": " << JsonString(p.method) << ", \"found\": " << JsonBool(p.found)
+        << ", \"altitude\": " << JsonNumber(p.altitude) << ", \"speed\": " << JsonNumber(p.speed)
+        << ", \"speed_eas\": " << JsonNumber(p.speed_eas) << "}";
+  }
+  out << "],\n \"verdict\": " << JsonString(ToString(OverallOf(points)))
+      << ", \"units\": {\"length\": " << JsonString(units.length)
+      << ", \"velocity\": " << JsonString(units.velocity())
+      << ", \"density\": " << JsonString(units.density()) << "}}}\n";
+  return out.str();
+}
+
 }  // namespace adam

@@ -10,6 +10,7 @@
 
 #include "models/aeroelastic_plant.h"
 #include "models/closed_loop_analysis.h"
+#include "models/flight_envelope.h"
 #include "models/flutter_analysis.h"
 #include "models/rational_fit.h"
 
@@ -143,5 +144,22 @@ std::string FormatClosedLoopJson(const std::vector<Crossing>& crossings,
                                  const MarginSurvey* margins,
                                  const std::vector<StabilityBandTable>& bands,
                                  const UnitSystem& units, const JobSummary* job = nullptr);
+
+// The envelope: one line per point (Mach, altitude, EAS of the point, the lowest flutter EAS over
+// the methods and the method, the required EAS, the verdicts), the matched points and the
+// overall verdicts.
+std::string FormatEnvelopeTable(const std::vector<EnvelopePointResult>& points,
+                                const std::vector<std::string>& methods,
+                                const std::vector<MatchedPoint>& matched, const UnitSystem& units);
+
+// {"envelope": {"methods": [...], "points": [{"mach", "altitude", "density", "speed_eas",
+//  "required_flutter_eas", "verdict", "verdicts": {"flutter_margin", "damping", "margins"},
+//  "flutter": [{"method", "speed", "speed_eas", "mach", "frequency_rad_s", "mode",
+//  "min_damping", "verdict_flutter_margin", "verdict_damping"}]}], "matched_points": [{"mach",
+//  "method", "found", "altitude", "speed", "speed_eas"}], "verdict": "...", "units": {...}}}.
+// Numbers as FormatCrossingsJson writes them (NaN: null).
+std::string FormatEnvelopeJson(const std::vector<EnvelopePointResult>& points,
+                               const std::vector<std::string>& methods,
+                               const std::vector<MatchedPoint>& matched, const UnitSystem& units);
 
 }  // namespace adam

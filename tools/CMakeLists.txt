@@ -5,6 +5,16 @@ file(GLOB ADAM_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.c
 list(REMOVE_ITEM ADAM_CLI_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/cli/main.cc)
 add_library(adam_cli ${ADAM_CLI_SOURCES})
 target_link_libraries(adam_cli PUBLIC adam_inputs adam_outputs)
+# adam envelope on MPI (tools/cli/envelope.h); without it the envelope runs serially.
+find_package(MPI COMPONENTS CXX QUIET)
+option(ADAM_MPI "Run adam envelope on MPI (OpenMPI)" ${MPI_CXX_FOUND})
+if(ADAM_MPI)
+  if(NOT MPI_CXX_FOUND)
+    message(FATAL_ERROR "ADAM_MPI is ON but no MPI was found (apt-get install libopenmpi-dev openmpi-bin)")
+  endif()
+  target_link_libraries(adam_cli PRIVATE MPI::MPI_CXX)
+  target_compile_definitions(adam_cli PRIVATE ADAM_HAVE_MPI)
+endif()
 add_executable(adam cli/main.cc)
 target_link_libraries(adam PRIVATE adam_cli)
 

@@ -6,6 +6,7 @@
 
 #include "inputs/deck.h"
 #include "tools/cli/arguments.h"
+#include "tools/cli/envelope.h"
 #include "tools/cli/generate.h"
 #include "tools/cli/job.h"
 #include "tools/cli/output_paths.h"
@@ -30,6 +31,10 @@ commands:
                   simulated just below and just above its speed, and the time history's
                   growth rate and frequency compared with the eigenvalue's: a table, and exit
                   code 1 if any crossing is not confirmed (--margin F: the fraction, 0.02)
+  envelope DECK   the deck's flight envelope (analyses.envelope): flutter at every Mach and
+                  altitude, matched points, requirement verdicts; in parallel with
+                  mpirun -np N adam envelope DECK -o FILE; --resume after a kill
+                  (adam envelope --help)
   generate typical-section [options] -o DECK.yaml
                   write a Theodorsen typical-section deck (adam generate --help)
   generate nastran --op4 F --f06 F --refc C --mach M --k LIST --density RHO --v-max V -o DECK.yaml
@@ -153,6 +158,7 @@ int Dispatch(const std::vector<std::string>& args) {
   const std::string command = args[0];
   const std::vector<std::string> rest(args.begin() + 1, args.end());
   if (command == "generate") return RunGenerate(rest);
+  if (command == "envelope") return RunEnvelopeCommand(rest, std::cout);
   if (command == "run" || command == "fit" || command == "flutter" || command == "simulate" ||
       command == "verify") {
     return RunDeckCommand(command, rest);
