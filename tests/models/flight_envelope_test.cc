@@ -130,21 +130,21 @@ TEST(EnvelopeRequirements, FlutterMarginIsFifteenPercentOverTheDiveLineInEas) {
               1e-3);
   EnvelopeFlutter f;
   f.speed_eas = 231.0;
-  EXPECT_EQ(FlutterMarginVerdict(f, 230.0, 400.0), Verdict::kPass);
+  EXPECT_EQ(FlutterMarginVerdict(f, 230.0, 400.0), RequirementVerdict::kPass);
   f.speed_eas = 229.0;
-  EXPECT_EQ(FlutterMarginVerdict(f, 230.0, 400.0), Verdict::kFail);
+  EXPECT_EQ(FlutterMarginVerdict(f, 230.0, 400.0), RequirementVerdict::kFail);
   f.speed_eas = NAN;
-  EXPECT_EQ(FlutterMarginVerdict(f, 230.0, 240.0), Verdict::kPass);
-  EXPECT_EQ(FlutterMarginVerdict(f, 230.0, 220.0), Verdict::kInconclusive);
+  EXPECT_EQ(FlutterMarginVerdict(f, 230.0, 240.0), RequirementVerdict::kPass);
+  EXPECT_EQ(FlutterMarginVerdict(f, 230.0, 220.0), RequirementVerdict::kInconclusive);
   r.margin_on_limit = true;   // MIL-A-8870C: over V_L
   r.limit = {180.0, 0.0};
   EXPECT_NEAR(r.RequiredFlutterEas(sea), 207.0, 1e-9);
 }
 
 TEST(EnvelopeRequirements, DampingBelowTheLimitSpeed) {
-  EXPECT_EQ(DampingVerdict(0.031, 0.03), Verdict::kPass);
-  EXPECT_EQ(DampingVerdict(0.029, 0.03), Verdict::kFail);
-  EXPECT_EQ(DampingVerdict(NAN, 0.03), Verdict::kNotApplicable);
+  EXPECT_EQ(DampingVerdict(0.031, 0.03), RequirementVerdict::kPass);
+  EXPECT_EQ(DampingVerdict(0.029, 0.03), RequirementVerdict::kFail);
+  EXPECT_EQ(DampingVerdict(NAN, 0.03), RequirementVerdict::kNotApplicable);
 }
 
 // MIL-F-9490D: 6 dB / 45 deg below V_L, 4.5 dB / 30 deg from V_L to 1.15 V_L, then stability.
@@ -154,18 +154,18 @@ TEST(EnvelopeRequirements, MarginsFollowTheSpeedBands) {
   loop.upper_gain_margin_db = 5.0;
   loop.lower_gain_margin_db = -7.0;
   loop.phase_margin_deg = 40.0;
-  EXPECT_EQ(MarginVerdict(90.0, 100.0, true, {loop}, r), Verdict::kFail);
-  EXPECT_EQ(MarginVerdict(105.0, 100.0, true, {loop}, r), Verdict::kPass);
+  EXPECT_EQ(MarginVerdict(90.0, 100.0, true, {loop}, r), RequirementVerdict::kFail);
+  EXPECT_EQ(MarginVerdict(105.0, 100.0, true, {loop}, r), RequirementVerdict::kPass);
   loop.upper_gain_margin_db = 4.0;
-  EXPECT_EQ(MarginVerdict(105.0, 100.0, true, {loop}, r), Verdict::kFail);
-  EXPECT_EQ(MarginVerdict(116.0, 100.0, true, {loop}, r), Verdict::kPass);
-  EXPECT_EQ(MarginVerdict(116.0, 100.0, false, {loop}, r), Verdict::kFail);
+  EXPECT_EQ(MarginVerdict(105.0, 100.0, true, {loop}, r), RequirementVerdict::kFail);
+  EXPECT_EQ(MarginVerdict(116.0, 100.0, true, {loop}, r), RequirementVerdict::kPass);
+  EXPECT_EQ(MarginVerdict(116.0, 100.0, false, {loop}, r), RequirementVerdict::kFail);
 }
 
 TEST(EnvelopeRequirements, WorstVerdictWins) {
-  EXPECT_EQ(Worst(Verdict::kPass, Verdict::kFail), Verdict::kFail);
-  EXPECT_EQ(Worst(Verdict::kInconclusive, Verdict::kPass), Verdict::kInconclusive);
-  EXPECT_EQ(Worst(Verdict::kNotApplicable, Verdict::kPass), Verdict::kPass);
+  EXPECT_EQ(Worst(RequirementVerdict::kPass, RequirementVerdict::kFail), RequirementVerdict::kFail);
+  EXPECT_EQ(Worst(RequirementVerdict::kInconclusive, RequirementVerdict::kPass), RequirementVerdict::kInconclusive);
+  EXPECT_EQ(Worst(RequirementVerdict::kNotApplicable, RequirementVerdict::kPass), RequirementVerdict::kPass);
 }
 
 }  // namespace
