@@ -17,13 +17,14 @@ const Analysis& StabilityBandsAnalysis();
 const Analysis& SimulationsAnalysis();
 const Analysis& GustSweepsAnalysis();
 const Analysis& VerificationAnalysis();
+const Analysis& EnvelopeAnalysis();
 
 const std::vector<const Analysis*>& Analyses() {
   static const std::vector<const Analysis*> analyses = {
       &FitsAnalysis(),          &FitSearchAnalysis(),     &FlutterAnalysis(),       &ClosedLoopFlutterAnalysis(),
       &GainSweepsAnalysis(),    &GainRootLociAnalysis(),  &MarginsAnalysis(),
       &FrequencyResponsesAnalysis(), &StabilityBandsAnalysis(), &SimulationsAnalysis(),
-      &GustSweepsAnalysis(),    &VerificationAnalysis(),
+      &GustSweepsAnalysis(),    &VerificationAnalysis(),  &EnvelopeAnalysis(),
   };
   return analyses;
 }
@@ -42,6 +43,7 @@ const char* ToString(AnalysisKind kind) {
     case AnalysisKind::kSimulations: return "simulations";
     case AnalysisKind::kGustSweeps: return "gust_sweeps";
     case AnalysisKind::kVerification: return "verification";
+    case AnalysisKind::kEnvelope: return "envelope";
   }
   throw std::logic_error("ToString: unknown AnalysisKind");
 }

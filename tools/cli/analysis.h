@@ -25,6 +25,7 @@
 #include "models/velocity_root_locus.h"
 #include "outputs/summary.h"
 #include "outputs/result_file.h"
+#include "tools/cli/envelope.h"
 #include "tools/cli/job.h"
 #include "tools/cli/job_steps.h"
 #include "tools/cli/simulation_job.h"
@@ -44,6 +45,7 @@ enum class AnalysisKind {
   kSimulations,
   kGustSweeps,
   kVerification,
+  kEnvelope,
 };
 // "fits", "flutter", "closed_loop_flutter", ...: the names in the console, /job and the JSON.
 const char* ToString(AnalysisKind kind);
@@ -68,6 +70,8 @@ struct JobState {
   std::vector<StabilityBandTable> stability_bands;
   std::vector<VerificationRow> verification;
   std::optional<FitOrderSearch> fit_search;
+  std::optional<EnvelopeResults> envelope;
+  std::vector<std::string> envelope_methods;
 
   AnalysedLoops Loops() const;
 };
