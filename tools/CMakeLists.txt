@@ -33,3 +33,7 @@ target_link_libraries(bench_streaming PRIVATE adam_outputs)
 # The fit benchmark reads the shipped decks.
 target_link_libraries(bench_fits PRIVATE adam_inputs)
 target_compile_definitions(bench_fits PRIVATE ADAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# The envelope benchmark runs adam envelope under mpirun.
+target_compile_definitions(bench_envelope PRIVATE ADAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                           ADAM_BINARY_DIR="${PROJECT_BINARY_DIR}")
+add_dependencies(bench_envelope adam)

@@ -13,6 +13,7 @@
 #include <iostream>
 #include <map>
 #include <stdexcept>
+#include <thread>
 
 #ifdef ADAM_HAVE_MPI
 #include <mpi.h>
@@ -266,6 +267,19 @@ void SendTask(int worker, std::size_t id, const std::string& task) {
            MPI_COMM_WORLD);
 }
 
+// A blocking probe that sleeps instead of spinning: OpenMPI's MPI_Probe polls at full speed,
+// and a waiting rank would take CPU from the ranks computing beside it on the same cores. A
+// task takes tens of milliseconds at least, so a millisecond's latency costs nothing.
+MPI_Status WaitForMessage(int source, int tag) {
+  for (;;) {
+    int arrived = 0;
+    MPI_Status probe;
+    MPI_Iprobe(source, tag, MPI_COMM_WORLD, &arrived, &probe);
+    if (arrived) return probe;
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+}
+
 std::string Receive(const MPI_Status& probe) {
   int size = 0;
   MPI_Get_count(&probe, MPI_CHAR, &size);
@@ -310,8 +324,7 @@ void LeadQueue(const std::vector<std::string>& tasks, const std::vector<std::siz
       const std::size_t id = ids[next++];
       deliver(id, Bytes(RunTask(compute, tasks[id])));
     } else {
-      MPI_Probe(MPI_ANY_SOURCE, kResultTag, MPI_COMM_WORLD, &probe);
-      collect(probe);
+      collect(WaitForMessage(MPI_ANY_SOURCE, kResultTag));
     }
   }
   for (int w = 1; w < ranks; ++w) {
@@ -322,8 +335,7 @@ void LeadQueue(const std::vector<std::string>& tasks, const std::vector<std::siz
 // Every other rank: computes what rank 0 sends until the phase ends.
 void FollowQueue(const Compute& compute) {
   for (;;) {
-    MPI_Status probe;
-    MPI_Probe(0, MPI_ANY_TAG, MPI_COMM_WORLD, &probe);
+    const MPI_Status probe = WaitForMessage(0, MPI_ANY_TAG);
     const std::string message = Receive(probe);
     if (probe.MPI_TAG == kPhaseEndTag) return;
     const std::string result = message.substr(0, sizeof(std::size_t)) +
@@ -542,7 +554,10 @@ int LeadRun(const Deck& deck, const EnvelopeSetup& setup, const JobRequest& requ
   file.WriteProvenance({deck.path, deck.text, request.command_line});
   file.WriteModel(deck.plant);
   file.StartEnvelope(setup.layout());
+  const auto start = std::chrono::steady_clock::now();
   const EnvelopeResults results = RunEnvelopeSweep(setup, &file, kept);
+  const double sweep_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   file.FinishEnvelope(results.matched, results.points);
   file.Commit(!results.failures.empty());
   out << FormatEnvelopeTable(results.points, setup.layout().methods, results.matched,
@@ -553,6 +568,8 @@ int LeadRun(const Deck& deck, const EnvelopeSetup& setup, const JobRequest& requ
                                deck.plant.units);
   }
   for (const std::string& failure : results.failures) out << "adam: envelope failed: " << failure << "\n";
+  out << "envelope: " << results.points.size() << " points, " << results.matched.size()
+      << " matched points on " << Size() << " rank(s) in " << sweep_s << " s\n";
   out << "wrote " << paths[0] << "\n";
   RequirementVerdict verdict = RequirementVerdict::kNotApplicable;
   for (const EnvelopePointResult& p : results.points) verdict = Worst(verdict, p.overall());
