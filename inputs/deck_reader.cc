@@ -2317,8 +2317,9 @@ const Series kEnvelopeSpeeds = {"speed", "speeds", Bound::kPositive, 2};
 // A geometric altitude [L] the standard atmosphere covers.
 void CheckAltitude(const YamlEntry& at, double altitude, const SiScales& scales) {
   if (altitude * scales.length_m > kStandardAtmosphereTopM) {
-    at.FailExpected("an altitude within the standard atmosphere, 0 to " +
-                    Number(kStandardAtmosphereTopM / scales.length_m) + " (86 km)");
+    at.Fail(at.key() + " must lie within the standard atmosphere, 0 to " +
+            Number(kStandardAtmosphereTopM / scales.length_m) + " (86 km); found " +
+            Number(altitude));
   }
 }
 

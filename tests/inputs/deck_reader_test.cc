@@ -1642,5 +1642,52 @@ TEST_F(DeckReaderTest, RejectsBadMinimumStateFits) {
   EXPECT_TRUE(Contains(with("{kind: pade, match_k: 0.5}"), "match_k"));
 }
 
+// analyses.envelope: the grid Mach-major, the deck's units for the atmosphere, and each refusal
+// with the key's position.
+TEST_F(DeckReaderTest, ReadsAnEnvelopeGrid) {
+  const Deck deck = Read(Edit("analyses:\n", "analyses:\n  envelope: {mach: [0.3, 0.5], "
+                              "altitudes: {from: 0, to: 10000, count: 3}, speeds: [50, 100, 200], "
+                              "speed_kind: tas, fits: [roger], pk: false, requirements: {dive: "
+                              "{eas: 150}, damping: 0.02}}\n"));
+  ASSERT_TRUE(deck.envelope.has_value());
+  const EnvelopeSpec& e = *deck.envelope;
+  ASSERT_EQ(e.points.size(), 6u);
+  EXPECT_EQ(e.points[1].mach, 0.3);
+  EXPECT_EQ(e.points[1].altitude, 5000.0);
+  EXPECT_EQ(e.points[3].mach, 0.5);
+  EXPECT_EQ(e.options.speed_kind, SpeedKind::kTrue);
+  EXPECT_EQ(e.fits, std::vector<std::string>{"roger"});
+  EXPECT_EQ(e.options.requirements.dive.eas, 150.0);
+  EXPECT_EQ(e.options.requirements.min_damping, 0.02);
+  EXPECT_EQ(e.scales.length_m, 1.0);
+}
+
+TEST_F(DeckReaderTest, RefusesBadEnvelopes) {
+  const auto with = [](const std::string& envelope) {
+    return Edit("analyses:\n", "analyses:\n  envelope: " + envelope + "\n");
+  };
+  const std::string base = "mach: [0.5], altitudes: [0, 1000], speeds: [50, 100]";
+  EXPECT_NE(ErrorOf(with("{" + base + ", mach_table: interpolate}"))
+                .find("analyses.envelope.mach_table: interpolate needs Roger fits with "
+                      "fixed lags (optimise: false); fit 'pade' is pade"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(with("{mach: [0.5], altitudes: [0, 90000], speeds: [50, 100]}"))
+                .find("analyses.envelope.altitudes must lie within the standard atmosphere, 0 to "
+                      "86000 (86 km); found 90000"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(with("{" + base + ", points: [[0.5, 0]]}"))
+                .find("analyses.envelope takes points or mach and altitudes, not both"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(with("{" + base + ", margins: {open_at: [x], frequencies: [1, 2]}}"))
+                .find("analyses.envelope.margins needs an fcs"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(with("{" + base + ", requirements: {margin_over: limit}}"))
+                .find("margin_over: limit needs analyses.envelope.requirements.limit"),
+            std::string::npos);
+  const std::string message = ErrorOf(with("{" + base + ", speed_kind: cas}"));
+  EXPECT_EQ(message.rfind(DeckPath() + ":", 0), 0u) << message;
+  EXPECT_NE(message.find("speed_kind must be one of"), std::string::npos) << message;
+}
+
 }  // namespace
 }  // namespace adam
