@@ -73,7 +73,12 @@ std::vector<double> ReadDoubles(const std::string& path, const char* dataset) {
   void* data = nullptr;
   H5Eget_auto2(H5E_DEFAULT, &saved, &data);
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);   // a file being written may not open yet
-  const hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  // HDF5 locks a file open for writing; the test reads it anyway, as of the writer's last
+  // flush (the environment's HDF5_USE_FILE_LOCKING is read once, when HDF5 starts).
+  const hid_t access = H5Pcreate(H5P_FILE_ACCESS);
+  H5Pset_file_locking(access, false, true);
+  const hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDONLY, access);
+  H5Pclose(access);
   if (file >= 0) {
     const hid_t set = H5Dopen2(file, dataset, H5P_DEFAULT);
     if (set >= 0) {
@@ -122,9 +127,7 @@ TEST_F(EnvelopeCommand, ResumeAfterAKillGivesTheUninterruptedFile) {
           static_cast<char*>(nullptr));
     _exit(127);
   }
-  // SIGKILL once a few points are on disk: no code of adam runs after it. HDF5 locks a file
-  // open for writing; the test reads it anyway, as of the writer's last flush.
-  setenv("HDF5_USE_FILE_LOCKING", "FALSE", 1);
+  // SIGKILL once a few points are on disk: no code of adam runs after it.
   int complete = 0;
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
   while (complete < 3 && std::chrono::steady_clock::now() < deadline) {

@@ -228,31 +228,22 @@ std::string RunTask(const Compute& compute, const std::string& task) {
   }
 }
 
-int Size() {
+// The world's size (`size`) or this process's rank: 1 and 0 when MPI is not running.
+int World(bool size) {
 #ifdef ADAM_HAVE_MPI
   int initialised = 0;
   MPI_Initialized(&initialised);
   if (initialised) {
-    int size = 1;
-    MPI_Comm_size(MPI_COMM_WORLD, &size);
-    return size;
+    int value = 0;
+    (size ? MPI_Comm_size : MPI_Comm_rank)(MPI_COMM_WORLD, &value);
+    return value;
   }
 #endif
-  return 1;
+  return size ? 1 : 0;
 }
 
-int Rank() {
-#ifdef ADAM_HAVE_MPI
-  int initialised = 0;
-  MPI_Initialized(&initialised);
-  if (initialised) {
-    int rank = 0;
-    MPI_Comm_rank(MPI_COMM_WORLD, &rank);
-    return rank;
-  }
-#endif
-  return 0;
-}
+int Size() { return World(true); }
+int Rank() { return World(false); }
 
 #ifdef ADAM_HAVE_MPI
 constexpr int kTaskTag = 1, kResultTag = 2, kPhaseEndTag = 3;
