@@ -5,6 +5,7 @@
 // (h5diff), so the speedup is of the same work.
 //
 //   build/tools/bench_envelope [repetitions]
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include <cstdio>
@@ -39,13 +40,24 @@ void WriteDeck(const fs::path& dir) {
   out << kEnvelope;
 }
 
-// The sweep's wall time from the line "envelope: ... in <t> s".
-double RunSweep(const fs::path& dir, int ranks, const std::string& file) {
+// User and system CPU time of every finished child process so far [s].
+double ChildrenCpuSeconds() {
+  rusage usage{};
+  getrusage(RUSAGE_CHILDREN, &usage);
+  return usage.ru_utime.tv_sec + usage.ru_stime.tv_sec +
+         1e-6 * (usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
+}
+
+// The sweep's wall time from the line "envelope: ... in <t> s"; `cpu_s` gets the CPU time of
+// the whole run (every rank, with MPI's start-up).
+double RunSweep(const fs::path& dir, int ranks, const std::string& file, double* cpu_s) {
+  const double cpu_before = ChildrenCpuSeconds();
   const std::string command =
       "cd '" + dir.string() + "' && OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 "
       "mpirun --oversubscribe --bind-to none -np " + std::to_string(ranks) + " '" ADAM_BINARY_DIR "/tools/adam' "
       "envelope envelope.yaml -o " + file + " > run.log 2>&1";
   std::system(command.c_str());
+  *cpu_s = ChildrenCpuSeconds() - cpu_before;
   std::ifstream log(dir / "run.log");
   std::stringstream text;
   text << log.rdbuf();
@@ -65,10 +77,10 @@ int main(int argc, char** argv) {
   const fs::path dir = fs::temp_directory_path() / ("adam_bench_envelope_" + std::to_string(getpid()));
   fs::create_directories(dir);
   WriteDeck(dir);
-  double best1 = 1e300, best2 = 1e300;
+  double best1 = 1e300, best2 = 1e300, cpu1 = 0.0, cpu2 = 0.0;
   for (int r = 0; r < repetitions; ++r) {
-    best1 = std::min(best1, RunSweep(dir, 1, "np1.h5"));
-    best2 = std::min(best2, RunSweep(dir, 2, "np2.h5"));
+    best1 = std::min(best1, RunSweep(dir, 1, "np1.h5", &cpu1));
+    best2 = std::min(best2, RunSweep(dir, 2, "np2.h5", &cpu2));
   }
   int same = 0;
   for (const char* group : {"/envelope/points", "/envelope/flutter", "/envelope/matched_points"}) {
@@ -77,8 +89,11 @@ int main(int argc, char** argv) {
   }
   std::printf("envelope of 100 points (3-DOF flap section, 2 fits + p-k, 60 speeds), sweep wall "
               "time, best of %d:\n  -np 1: %.2f s\n  -np 2: %.2f s\n  speedup: %.2fx "
-              "(target >= 1.8)\n  files agree in every result group: %s\n",
-              repetitions, best1, best2, best1 / best2, same == 3 ? "yes" : "NO");
+              "(target >= 1.8)\n  CPU time of the runs (all ranks, with start-up): %.2f s and %.2f s; "
+              "wall / CPU of -np 1: %.2f (above 1: the machine is shared)\n"
+              "  files agree in every result group: %s\n",
+              repetitions, best1, best2, best1 / best2, cpu1, cpu2, best1 / cpu1,
+              same == 3 ? "yes" : "NO");
   fs::remove_all(dir);
   return same == 3 ? 0 : 1;
 }
