@@ -11,42 +11,6 @@
 namespace adam {
 namespace {
 
-// A plant without air (density 0) m x'' + c x' + k x = d with m = 1, c = 3, k = 2, i.e.
-// 1/((s + 1)(s + 2)), closed by x -> -K/s -> d: the textbook loop L(s) = K / (s (s + 1)(s + 2)),
-// gain margin 6/K at the phase crossover sqrt(2) rad/s, critical gain 6.
-struct TextbookLoop {
-  AeroelasticPlant plant;
-  AeroFit fit;
-  FlightControlSystem fcs;
-};
-
-TextbookLoop MakeTextbookLoop(double gain) {
-  TextbookLoop t;
-  ModalStructure& s = t.plant.structure;
-  s.coordinates = {"x"};
-  s.control_surfaces = {"force"};
-  s.mass = Eigen::MatrixXd::Ones(1, 1);
-  s.damping = Eigen::MatrixXd::Constant(1, 1, 3.0);
-  s.stiffness = Eigen::MatrixXd::Constant(1, 1, 2.0);
-  s.mass_sc = s.damping_sc = Eigen::MatrixXd::Zero(1, 1);
-  s.stiffness_sc = -Eigen::MatrixXd::Ones(1, 1);
-  AeroTable table;
-  table.reduced_frequencies = {0.0, 0.5, 1.0};
-  table.matrices.assign(3, Eigen::MatrixXcd::Zero(1, 2));
-  t.plant.tables = {table};
-  RogerOptions options;
-  options.lags = {0.5};
-  t.fit = FitRoger(table, options);
-
-  test_cases::SingleLoop loop;
-  loop.measurement = {"x", 0, Eigen::VectorXd::Ones(1), "m"};
-  loop.controller = test_cases::MakeBlock("i", BlockSpec::Kind::kIntegrator, gain);
-  loop.feedback_sign = -1.0;
-  loop.surface = "force";
-  t.fcs = test_cases::MakeSingleLoop(loop);
-  return t;
-}
-
 // The gain crossover of K / (s (s + 1)(s + 2)), by bisection on w^2 (w^2 + 1)(w^2 + 4) = K^2,
 // and its phase margin 180 - 90 - atan(w) - atan(w / 2).
 double TextbookPhaseMarginDeg(double gain) {
@@ -61,7 +25,7 @@ double TextbookPhaseMarginDeg(double gain) {
 
 TEST(SurveyMargins, TextbookLoopMarginsAtEverySpeedAndTheRequirement) {
   for (double gain : {1.0, 2.0}) {
-    const TextbookLoop t = MakeTextbookLoop(gain);
+    const test_cases::TextbookLoop t = test_cases::MakeTextbookLoop(gain);
     const ClosedLoopBuilder builder(t.plant.structure, t.fcs);
     const MarginSurvey dut =
         SurveyMargins(t.plant, t.fit, builder, 0.0, {10.0, 20.0}, {"control.cmd", "sensors.x"},
@@ -85,7 +49,7 @@ TEST(SurveyMargins, TextbookLoopMarginsAtEverySpeedAndTheRequirement) {
 }
 
 TEST(ComputeGainRootLocus, CrossesAtTheCriticalGain) {
-  const TextbookLoop t = MakeTextbookLoop(1.0);
+  const test_cases::TextbookLoop t = test_cases::MakeTextbookLoop(1.0);
   const ClosedLoopBuilder builder(t.plant.structure, t.fcs);
   std::vector<double> multipliers;
   for (int i = 0; i <= 40; ++i) multipliers.push_back(0.25 * i);

@@ -8,6 +8,8 @@
 #include "models/typical_section.h"
 #include "models/velocity_root_locus.h"
 #include "tests/models/benchmark_sections.h"
+#include "tests/models/single_loop_fcs.h"
+#include "engine/frequency_response.h"
 
 namespace adam {
 namespace {
@@ -116,6 +118,33 @@ TEST(FlightEnvelope, MatchedPointAgreesWithHandIteration) {
   ASSERT_TRUE(dut.found);
   EXPECT_NEAR(dut.altitude, 0.5 * (lo + hi), 0.5);
   EXPECT_NEAR(dut.speed / (mach * StandardAtmosphere(dut.altitude).speed_of_sound_m_s), 1.0, 1e-6);
+}
+
+// The textbook loop K / (s (s + 1)(s + 2)) without air, K = 2: gain margin 20 log10(3) dB, phase
+// margin 32.6 deg at any speed. At Mach 0.3 at sea level (102.1 m/s EAS) below V_L it must meet
+// 6 dB / 45 deg and fails; with V_L = 95 m/s the point lies between V_L and 1.15 V_L, where
+// MIL-F-9490D's 4.5 dB / 30 deg apply, and passes.
+TEST(FlightEnvelope, ClosedLoopMarginsAgainstTheSpeedBand) {
+  const test_cases::TextbookLoop t = test_cases::MakeTextbookLoop(2.0);
+  const ClosedLoopBuilder builder(t.plant.structure, t.fcs);
+  EnvelopeModel model;
+  model.plant = &t.plant;
+  model.fits.push_back({"roger", {t.fit}});
+  model.builder = &builder;
+  EnvelopeOptions options;
+  options.speeds = Velocities(50.0, 150.0, 25.0);
+  options.pk = false;
+  options.margin_cuts = {"control.cmd"};
+  options.margin_frequencies_rad_s = LogSpacedFrequencies(0.01, 100.0, 400);
+  options.requirements.limit = {200.0, 0.0};
+  const EnvelopePointResult below = EvaluateEnvelopePoint(model, options, {0.3, 0.0});
+  ASSERT_EQ(below.flutter.size(), 2u);   // open/roger, closed/roger
+  EXPECT_TRUE(below.closed_loop_stable);
+  EXPECT_NEAR(below.gain_margin_upper_db, 20.0 * std::log10(3.0), 1e-9);
+  EXPECT_NEAR(below.phase_margin_deg, 32.6, 0.05);
+  EXPECT_EQ(below.margins, RequirementVerdict::kFail);
+  options.requirements.limit = {95.0, 0.0};
+  EXPECT_EQ(EvaluateEnvelopePoint(model, options, {0.3, 0.0}).margins, RequirementVerdict::kPass);
 }
 
 TEST(EnvelopeRequirements, FlutterMarginIsFifteenPercentOverTheDiveLineInEas) {

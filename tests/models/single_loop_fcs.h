@@ -6,6 +6,7 @@
 #include <optional>
 #include <string>
 
+#include "models/fitting.h"
 #include "models/flight_control_system.h"
 
 namespace adam::test_cases {
@@ -63,6 +64,42 @@ inline FlightControlSystem MakeSingleLoop(const SingleLoop& spec) {
   fcs.loop.push_back({"actuator.cmd", command});
   fcs.loop.push_back({"plant." + spec.surface, {{"actuator.angle", 1.0}}});
   return fcs;
+}
+
+// A plant without air (density 0) m x'' + c x' + k x = d with m = 1, c = 3, k = 2, i.e.
+// 1/((s + 1)(s + 2)), closed by x -> -K/s -> d: the textbook loop L(s) = K / (s (s + 1)(s + 2)),
+// gain margin 6/K at the phase crossover sqrt(2) rad/s, critical gain 6.
+struct TextbookLoop {
+  AeroelasticPlant plant;
+  AeroFit fit;
+  FlightControlSystem fcs;
+};
+
+inline TextbookLoop MakeTextbookLoop(double gain) {
+  TextbookLoop t;
+  ModalStructure& s = t.plant.structure;
+  s.coordinates = {"x"};
+  s.control_surfaces = {"force"};
+  s.mass = Eigen::MatrixXd::Ones(1, 1);
+  s.damping = Eigen::MatrixXd::Constant(1, 1, 3.0);
+  s.stiffness = Eigen::MatrixXd::Constant(1, 1, 2.0);
+  s.mass_sc = s.damping_sc = Eigen::MatrixXd::Zero(1, 1);
+  s.stiffness_sc = -Eigen::MatrixXd::Ones(1, 1);
+  AeroTable table;
+  table.reduced_frequencies = {0.0, 0.5, 1.0};
+  table.matrices.assign(3, Eigen::MatrixXcd::Zero(1, 2));
+  t.plant.tables = {table};
+  RogerOptions options;
+  options.lags = {0.5};
+  t.fit = FitRoger(table, options);
+
+  SingleLoop loop;
+  loop.measurement = {"x", 0, Eigen::VectorXd::Ones(1), "m"};
+  loop.controller = MakeBlock("i", BlockSpec::Kind::kIntegrator, gain);
+  loop.feedback_sign = -1.0;
+  loop.surface = "force";
+  t.fcs = MakeSingleLoop(loop);
+  return t;
 }
 
 }  // namespace adam::test_cases
