@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <exception>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -524,6 +525,18 @@ class MpiSession {
   MpiSession(const MpiSession&) = delete;
   MpiSession& operator=(const MpiSession&) = delete;
 
+  // An error on one rank (a bad --resume file, a full disk) ends every rank: the others would
+  // otherwise wait for its tasks, and MPI_Finalize for them, forever. Returns without MPI.
+  void AbortOn(const std::exception& error) const {
+#ifdef ADAM_HAVE_MPI
+    if (active_ && Size() > 1) {
+      std::cerr << "adam: rank " << Rank() << ": " << error.what() << "\n";
+      MPI_Abort(MPI_COMM_WORLD, 1);
+    }
+#endif
+    (void)error;
+  }
+
  private:
   bool active_ = false;
 };
@@ -596,12 +609,17 @@ int RunEnvelopeCommand(const std::vector<std::string>& raw, std::ostream& out) {
   if (outputs.size() > 1) named.push_back({outputs[1], "--json"});
   CheckOutputPaths(named, deck.input_files);
   const MpiSession mpi;
-  const EnvelopeSetup setup(deck);
-  if (Rank() != 0) {
-    RunEnvelopeSweep(setup, nullptr, {});
-    return 0;
+  try {
+    const EnvelopeSetup setup(deck);
+    if (Rank() != 0) {
+      RunEnvelopeSweep(setup, nullptr, {});
+      return 0;
+    }
+    return LeadRun(deck, setup, request, args.has("--resume"), out);
+  } catch (const std::exception& error) {
+    mpi.AbortOn(error);
+    throw;
   }
-  return LeadRun(deck, setup, request, args.has("--resume"), out);
 }
 
 }  // namespace adam::cli
