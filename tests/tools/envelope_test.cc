@@ -109,8 +109,9 @@ TEST_F(EnvelopeCommand, TwoMpiRanksWriteTheFileOfOne) {
   WriteDeck(dir_ / "env.yaml", "[0.5, 0.9]", 3, true);
   ASSERT_NE(Shell("'" + kAdam + "' envelope env.yaml -o one.h5", dir_), 2) << Log(dir_);
   // As root (CI, this machine) OpenMPI refuses to start without these; 2 ranks on 2 cores.
+  // LeakSanitizer (the sanitized build) would report OpenMPI's own allocations at exit.
   const std::string mpirun = "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 "
-                             "mpirun --oversubscribe -np 2 ";
+                             "ASAN_OPTIONS=detect_leaks=0 mpirun --oversubscribe -np 2 ";
   ASSERT_NE(Shell(mpirun + "'" + kAdam + "' envelope env.yaml -o two.h5", dir_), 2) << Log(dir_);
   EXPECT_EQ(Count(ReadDoubles((dir_ / "two.h5").string(), "/envelope/points/complete")), 6);
   EXPECT_EQ(DiffResults(dir_, "one.h5", "two.h5"), 0) << Log(dir_);
