@@ -5,6 +5,16 @@ file(GLOB ADAM_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.c
 list(REMOVE_ITEM ADAM_CLI_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/cli/main.cc)
 add_library(adam_cli ${ADAM_CLI_SOURCES})
 target_link_libraries(adam_cli PUBLIC adam_inputs adam_outputs)
+# adam envelope on MPI (tools/cli/envelope.h); without it the envelope runs serially.
+find_package(MPI COMPONENTS CXX QUIET)
+option(ADAM_MPI "Run adam envelope on MPI (OpenMPI)" ${MPI_CXX_FOUND})
+if(ADAM_MPI)
+  if(NOT MPI_CXX_FOUND)
+    message(FATAL_ERROR "ADAM_MPI is ON but no MPI was found (apt-get install libopenmpi-dev openmpi-bin)")
+  endif()
+  target_link_libraries(adam_cli PRIVATE MPI::MPI_CXX)
+  target_compile_definitions(adam_cli PRIVATE ADAM_HAVE_MPI)
+endif()
 add_executable(adam cli/main.cc)
 target_link_libraries(adam PRIVATE adam_cli)
 
@@ -23,3 +33,7 @@ target_link_libraries(bench_streaming PRIVATE adam_outputs)
 # The fit benchmark reads the shipped decks.
 target_link_libraries(bench_fits PRIVATE adam_inputs)
 target_compile_definitions(bench_fits PRIVATE ADAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# The envelope benchmark runs adam envelope under mpirun.
+target_compile_definitions(bench_envelope PRIVATE ADAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                           ADAM_BINARY_DIR="${PROJECT_BINARY_DIR}")
+add_dependencies(bench_envelope adam)
