@@ -10,6 +10,8 @@ endif()
 
 option(ADAM_WERROR "Treat warnings as errors" OFF)
 option(ADAM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+# The demo (tools/setup.sh demo) builds the CLI alone, without GoogleTest.
+option(ADAM_BUILD_TESTS "Build the test suite (needs GoogleTest)" ON)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
 # GCC 12's middle-end -Wuse-after-free fires inside Eigen's aligned allocator (Memory.h) after
@@ -29,7 +31,9 @@ if(ADAM_SANITIZE)
 endif()
 
 include(cmake/adam_dependencies.cmake)
-find_package(GTest REQUIRED)
+if(ADAM_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+endif()
 
 # The version string written into every result file as provenance.
 add_compile_definitions(ADAM_VERSION="${PROJECT_VERSION}")
@@ -45,5 +49,11 @@ add_subdirectory(tools)
 # compiles only inputs/ with clang and links these libraries.
 export(TARGETS adam_engine adam_models FILE ${PROJECT_BINARY_DIR}/adam_lower_layers.cmake)
 
-enable_testing()
-add_subdirectory(tests)
+# The library that programs link: headers under include/adam/, find_package(adam) and
+# adam::adam (cmake/adam_package.cmake; examples/consumer uses it).
+include(cmake/adam_package.cmake)
+
+if(ADAM_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,15 +1,26 @@
-# The libraries adam's layers build on: found by the main project and by tests/fuzz, whose
-# clang build links the main build's layer libraries and so needs the same imported targets.
-find_package(Eigen3 3.4 REQUIRED NO_MODULE)
-find_package(SUNDIALS 6.4 REQUIRED CONFIG COMPONENTS
+# The libraries adam's layers build on: found by the main project, by tests/fuzz, whose clang
+# build links the main build's layer libraries and so needs the same imported targets, and by
+# the installed package (adamConfig.cmake), whose static libraries link them too. There a
+# missing library makes find_package(adam) fail and name it, rather than stop the consumer's
+# configuration.
+macro(adam_find_dependency)
+  if(ADAM_FINDING_PACKAGE)
+    find_dependency(${ARGV})
+  else()
+    find_package(${ARGV} REQUIRED)
+  endif()
+endmacro()
+
+adam_find_dependency(Eigen3 3.4 NO_MODULE)
+adam_find_dependency(SUNDIALS 6.4 CONFIG COMPONENTS
   cvode nvecserial sunmatrixdense sunlinsoldense sunmatrixsparse sunlinsolklu)
-find_package(HDF5 REQUIRED COMPONENTS C)
-find_package(yaml-cpp REQUIRED)
-find_package(Threads REQUIRED)
+adam_find_dependency(HDF5 COMPONENTS C)
+adam_find_dependency(yaml-cpp)
+adam_find_dependency(Threads)
 # LAPACK and BLAS from OpenBLAS, on purpose: Debian's reference (netlib) build, which the
 # system alternatives may point at, is several times slower on the dense eigendecompositions
 # the root locus lives on (tools/bench/bench_eigen.cc). adam links libopenblas itself, so the
 # choice does not depend on update-alternatives; engine/eigen_analysis.cc pins OpenBLAS to one
 # thread per calling thread.
 set(BLA_VENDOR OpenBLAS)
-find_package(LAPACK REQUIRED)
+adam_find_dependency(LAPACK)

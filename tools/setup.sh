@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Set-up on a fresh Debian 12 machine (as root). Usage:
 #   tools/setup.sh demo      install, build, run the main job on a shipped model
-#   tools/setup.sh test      install, build (warnings as errors), run the whole test suite
+#   tools/setup.sh test      install, build (warnings as errors), run the whole test suite,
+#                            install the library into build/prefix and build examples/consumer
+#                            against it
 #   tools/setup.sh sanitize  the test suite again under AddressSanitizer + UBSan
 #   tools/setup.sh fuzz      install clang, build the deck reader's fuzz target, fuzz it for
 #                            ADAM_FUZZ_SECONDS (default 60); exits non-zero on a finding
@@ -9,8 +11,10 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 packages=(build-essential cmake pkg-config libeigen3-dev libsundials-dev libsuitesparse-dev
-          libhdf5-dev libyaml-cpp-dev libgtest-dev libopenblas-dev python3 python3-h5py
+          libhdf5-dev libyaml-cpp-dev libopenblas-dev python3 python3-h5py
           python3-numpy python3-matplotlib hdf5-tools)
+# The demo builds the CLI alone; the test suite needs GoogleTest.
+test_packages=(libgtest-dev)
 # Only the fuzz target needs clang; libclang-rt-14-dev (the fuzzer and sanitizer runtimes) is
 # merely recommended by clang's packages, so it is named.
 fuzz_packages=(clang libclang-rt-14-dev)
@@ -37,8 +41,29 @@ build() {  # build DIR [cmake options...]
   cmake --build "$1" -j"$jobs"
 }
 
+# The whole log goes to DIR/ctest.log; the console gets a count every 100 tests, each failed
+# test's output and ctest's summary.
 run_tests() {  # run_tests DIR
-  ctest --test-dir "$1" --output-on-failure -j"$jobs"
+  local log=$1/ctest.log status=0
+  ctest --test-dir "$1" --output-on-failure -j"$jobs" 2>&1 | tee "$log" |
+    awk '/Test +#[0-9]+:/ { if (++n % 100 == 0) printf "adam tests: %d done\n", n; fflush() }' ||
+    status=$?
+  awk '/^ *Start +[0-9]+:|^ *[0-9]+\/[0-9]+ Test +#|tests passed, / { failed = 0 }
+       /\*\*\*Failed|\*\*\*Exception|\*\*\*Timeout|\*\*\*Not Run|Not Run/ { failed = 1 }
+       failed' "$log"
+  sed -n '/tests passed, /,$p' "$log"
+  echo "adam tests: full log in $log"
+  return "$status"
+}
+
+# The library installed into DIR/prefix and examples/consumer built against the installed tree
+# alone (find_package(adam)), then run on a shipped deck.
+check_consumer() {  # check_consumer DIR
+  cmake --install "$1" --prefix "$1/prefix" >/dev/null
+  cmake -S examples/consumer -B "$1/consumer" -DCMAKE_BUILD_TYPE=Release \
+    -DCMAKE_PREFIX_PATH="$PWD/$1/prefix" >/dev/null
+  cmake --build "$1/consumer" -j"$jobs" >/dev/null
+  "$1/consumer/adam_consumer" models/hodges_pierce/hodges_pierce.yaml
 }
 
 # The deck reader's libFuzzer target (tests/fuzz) on a corpus seeded with every shipped deck
@@ -63,13 +88,18 @@ fuzz() {
 
 install_packages "${packages[@]}"
 case "${1:-}" in
+  test|sanitize) install_packages "${test_packages[@]}" ;;
+esac
+case "${1:-}" in
   demo)
-    build build -DADAM_WERROR=ON
+    configure build -DADAM_WERROR=ON -DADAM_BUILD_TESTS=OFF
+    cmake --build build -j"$jobs" --target adam
     ./build/tools/adam run models/hodges_pierce/hodges_pierce.yaml -o hodges_pierce.h5 --json hodges_pierce.json
     ;;
   test)
-    build build -DADAM_WERROR=ON
+    build build -DADAM_WERROR=ON -DADAM_BUILD_TESTS=ON
     run_tests build
+    check_consumer build
     ;;
   sanitize)
     # -O1 keeps the sanitized build and its run short; the checks need no more.
