@@ -1,6 +1,6 @@
 # adam model deck (docs/input-format.md), written by adam 0.1.0
 adam_deck: 1
-name: "3-DOF typical section with trailing-edge flap (BENCHMARKS FL-3), exact Theodorsen"
+name: "3-DOF typical section with trailing-edge flap (case FL-3), exact Theodorsen"
 units: SI
 structure:
   coordinates: ["h/b", "alpha", "beta"]

@@ -1,6 +1,6 @@
 # adam model deck (docs/input-format.md), written by adam 0.1.0
 adam_deck: 1
-name: "Hodges & Pierce typical section (BENCHMARKS TS-HP), exact Theodorsen"
+name: "Hodges & Pierce typical section (case TS-HP), exact Theodorsen"
 units: SI
 structure:
   coordinates: ["h/b", "alpha"]
