@@ -3,10 +3,20 @@
 
   root_locus_<fit>.png     velocity root locus, Im(s) against Re(s), coloured by velocity
                            (like Fig. 5 of the ADAM paper), crossings marked
-  vg_vf.png                damping ratio and frequency against velocity: every root locus and
-                           the p-k sweep, crossings marked
-  fit_<fit>_<i>_<j>.png    Re and Im of Q_ij(ik) against k: table points and the fit
-                           (like Fig. 4 of the ADAM paper)
+  vg_vf.png                damping against velocity (Nastran's g = 2 Re(s) / |Im(s)|, or the
+                           damping ratio with --damping zeta) and frequency against velocity:
+                           every root locus and the p-k sweep, crossings marked
+  closed_loop_root_locus_<fit>.png, closed_loop_vg_vf.png
+                           the same with the flight control system closed
+  z_plane_<fit>.png        a sampled-data loop's z-roots over speed with the unit circle
+  gain_sweep_<name>.png    the lowest flutter speed against a gain multiplier (root locus, p-k)
+  gain_root_locus_<name>.png
+                           the closed loop's roots against a gain multiplier at one speed
+                           (z-plane with the unit circle for a sampled loop), crossings marked
+  fit_<fit>_<row>_<column>.png
+                           Re and Im of Q(ik) against k, table points and the fit (like Fig. 4
+                           of the ADAM paper), for each fit's worst elements (--worst, by
+                           max error / max ||Q||) or --element, named by coordinate
   history_<name>.png       time histories of /simulations/<name>, one panel per kind and unit:
                            generated gust velocities w_g:<gust> and sensor noise noise:<cut>
                            on top, then the outputs, then the states that are not outputs
@@ -24,6 +34,9 @@
   margins_vs_speed.png     loop-at-a-time gain and phase margins and the multiloop disk margin
                            against speed, with the requirement lines; unstable closed loop shaded
 
+Aerodynamic lag roots (real roots) are left out of the root loci and V-g plots unless --lags
+is given; every crossing, divergence included, stays marked.
+
 Nyquist and Nichols show the loop transfer L in the negative-feedback convention (critical
 point -1): for a channel whose input and output are the same loop cut (dataset open_at), the
 stored broken-loop response G is drawn as L = -G; other channels are drawn as stored.
@@ -32,12 +45,15 @@ File names are built from the group names, every character but letters, digits, 
 '-' (such as ':') replaced by '_'. A file draws the groups it has; a group that cannot be drawn
 is reported and skipped, and the exit status is then 1.
 
-Usage: plot_results.py result.h5 [--out DIR] [--element I J] [--fit NAME ...]
-                       [--columns NAME ...] [--check]
+Usage: plot_results.py result.h5 [--out DIR] [--element ROW COLUMN] [--worst N]
+                       [--damping g|zeta] [--lags] [--fit NAME ...] [--columns NAME ...]
+                       [--groups PATH ...] [--check]
   --check  exit 1 unless every group drew its figure (a group with nothing to draw, such as
            spectra whose predicted PSDs are all zero, counts as a failure) and every figure is a
-           non-empty PNG; for tests
-Needs h5py, numpy and matplotlib (Debian: python3-h5py python3-matplotlib, in /usr/bin/python3).
+           non-empty PNG; for tests (--expect NAME ...: and these figures were written)
+Runs under any python3 with h5py, numpy and matplotlib (Debian's /usr/bin/python3 with
+python3-h5py and python3-matplotlib; in a venv: pip install h5py numpy matplotlib). It draws
+with matplotlib's Agg backend, so it needs no display.
 """
 import argparse
 import os
@@ -84,14 +100,23 @@ def save(fig, out_dir, name):
     return path
 
 
-def read_crossings(f):
-    if "crossings" not in f or f["crossings/speed"].shape[0] == 0:
+def read_crossings(f, path="crossings"):
+    if path not in f or f[path + "/speed"].shape[0] == 0:
         return []
-    c = f["crossings"]
+    c = f[path]
     columns = {name: (strings(c[name]) if c[name].dtype.kind == "O" else c[name][()])
                for name in ("kind", "method", "fit", "speed", "frequency_hz",
                             "eigenvalue_real", "eigenvalue_imag")}
     return [dict(zip(columns, row)) for row in zip(*columns.values())]
+
+
+def outside_legend(axis, fontsize=7):
+    """A legend right of the axes, in as many columns as keep it within the figure's height
+    (save() crops to the drawn area, legend included)."""
+    entries = len(axis.get_legend_handles_labels()[1])
+    if entries:
+        axis.legend(fontsize=fontsize, loc="upper left", bbox_to_anchor=(1.02, 1.0),
+                    borderaxespad=0.0, ncol=1 + (entries - 1) // 24)
 
 
 # ---- fits ------------------------------------------------------------------------------------
@@ -133,22 +158,56 @@ def fit_pieces(fit):
     return [("fit", fit)]
 
 
+def element_names(f, rows, cols):
+    """Names of Q's rows (the coordinates) and columns (coordinates, control surfaces, then
+    gust columns), from /model; numbers from 1 where the file has no name."""
+    model = f.get("model", {})
+    coordinates = strings(model["coordinates"]) if "coordinates" in model else []
+    controls = strings(model["control_surfaces"]) if "control_surfaces" in model else []
+    row_names = (coordinates + [str(i + 1) for i in range(rows)])[:rows]
+    known = coordinates + controls
+    col_names = (known + [f"gust {j + 1 - len(known)}" for j in range(len(known), cols)]
+                 if len(coordinates) == rows else [str(j + 1) for j in range(cols)])
+    return row_names, col_names[:cols]
+
+
+def worst_elements(fit, count):
+    """The `count` elements (i, j) of the largest max_k |Qfit - Q| / max_k ||Q(ik)||, worst
+    first, over the fit or its sub-ranges."""
+    errors = np.max([group["errors/max_relative_to_norm"][()] for _, group in fit_pieces(fit)],
+                    axis=0)
+    order = np.argsort(errors, axis=None)[::-1][:count]
+    return [tuple(int(x) for x in np.unravel_index(flat, errors.shape)) for flat in order]
+
+
+def resolve_element(element, row_names, col_names):
+    """(i, j), 0-based, from the command line's two words: numbers from 1 or names."""
+    def one(word, names, what):
+        if word in names:
+            return names.index(word)
+        if word.isdigit() and 1 <= int(word) <= len(names):
+            return int(word) - 1
+        raise SystemExit(f"--element: {what} '{word}' is neither a name of {names} nor a "
+                         f"number from 1 to {len(names)}")
+    return one(element[0], row_names, "row"), one(element[1], col_names, "column")
+
+
 def plot_fit(f, name, element, out_dir):
+    """Table against fit for element (i, j), 0-based, named by its row and column."""
     fit = f["fits/" + name]
-    i, j = element[0] - 1, element[1] - 1   # 1-based, as the CSV tables and the fit table
-    rows, cols = fit["q_real"].shape[1:]
-    if not (0 <= i < rows and 0 <= j < cols):
-        raise SystemExit(f"--element {i + 1} {j + 1} is outside Q of {name} ({rows} x {cols}; "
-                         "rows and columns count from 1)")
+    i, j = element
+    row_names, col_names = element_names(f, *fit["q_real"].shape[1:])
     kind = fit.attrs["kind"]
     evaluate = EVALUATE[kind]
     k = fit["k"][()]
     q = fit["q_real"][:, i, j] + 1j * fit["q_imag"][:, i, j]
+    element_text = f"Q[{row_names[i]}, {col_names[j]}]"
     fig, axes = plt.subplots(2, 1, sharex=True, figsize=(6.4, 6.4))
     for part, axis, values in (("Re", axes[0], q.real), ("Im", axes[1], q.imag)):
         axis.plot(k, values, "ko", label="table")
-        axis.set_ylabel(f"{part} Q[{i},{j}] [{unit(fit['q_real'])}]")
+        axis.set_ylabel(f"{part} {element_text} [{unit(fit['q_real'])}]")
         axis.grid(True, alpha=0.3)
+    errors = []
     for piece, group in fit_pieces(fit):
         k_lo, k_hi = group["k_range"][()]
         dense = np.linspace(k_lo, k_hi, DENSE_POINTS)
@@ -156,57 +215,103 @@ def plot_fit(f, name, element, out_dir):
         text = f"{kind} {piece} (k {k_lo:g}-{k_hi:g})" if piece != "fit" else kind
         axes[0].plot(dense, values.real, "-", label=text)
         axes[1].plot(dense, values.imag, "-", label=text)
+        errors.append(group["errors/max_relative_to_norm"][i, j])
     axes[1].set_xlabel("reduced frequency k [1]")
-    axes[0].set_title(f"fit '{name}' against the table, element ({i + 1}, {j + 1})")
-    axes[0].legend()
-    return save(fig, out_dir, file_name("fit", f"{name}_{i + 1}_{j + 1}"))
+    axes[0].set_title(f"fit '{name}' against the table, {element_text}\n"
+                      f"max error / max ||Q|| = {max(errors):.3g}", fontsize=10)
+    axes[0].legend(fontsize=8)
+    return save(fig, out_dir, file_name("fit", f"{name}_{row_names[i]}_{col_names[j]}"))
+
+
+def fit_jobs(f, fits, args, out_dir):
+    """A table-against-fit figure per fit for --element, else for its --worst worst elements."""
+    jobs = []
+    for name in fits:
+        fit = f["fits/" + name]
+        if args.element:
+            elements = [resolve_element(args.element, *element_names(f, *fit["q_real"].shape[1:]))]
+        else:
+            elements = worst_elements(fit, args.worst)
+        jobs += [(f"/fits/{name}", lambda n=name, e=e: plot_fit(f, n, e, out_dir))
+                 for e in elements]
+    return jobs
 
 
 # ---- flutter ---------------------------------------------------------------------------------
 
-def plot_root_locus(f, fit_name, crossings, out_dir):
-    locus = f["flutter/" + fit_name]
+def is_lag(name, imag):
+    """An aerodynamic lag root (or a control state's real root): named "lag ..." by the
+    locus, or real at every speed."""
+    return name.startswith("lag") or not np.any(np.abs(imag) > 0.0)
+
+
+def shown_branches(locus, lags):
+    """(row, name) of the branches to draw: all with lags, else those that are not lag roots."""
+    imag = locus["eigenvalue_imag"][()]
+    return [(b, name) for b, name in enumerate(strings(locus["branch_names"]))
+            if lags or not is_lag(name, imag[b])]
+
+
+def damping(group, measure):
+    """Per branch against speed: Nastran's g = 2 gamma of s = omega (gamma + i), that is
+    2 Re(s) / |Im(s)| (-2 zeta for light damping; g > 0 is unstable), NaN where the root is
+    real; or the damping ratio zeta = -Re(s) / |s| (zeta > 0 is stable)."""
+    if measure == "zeta":
+        return group["damping_ratio"][()], "zeta = -Re(s) / |s| [1] (> 0 stable)"
+    re, im = group["eigenvalue_real"][()], group["eigenvalue_imag"][()]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        g = np.where(np.abs(im) > 0.0, 2.0 * re / np.abs(im), np.nan)
+    return g, "g = 2 Re(s) / |Im(s)| [1] (> 0 unstable)"
+
+
+def plot_root_locus(f, path, crossings, lags, title, out_name, out_dir):
+    """Im(s) against Re(s) coloured by velocity; the crossings of `path`'s fit marked."""
+    locus = f[path]
+    fit_name = path.rsplit("/", 1)[1]
     v = locus["velocity"][()]
     re, im = locus["eigenvalue_real"][()], locus["eigenvalue_imag"][()]
     fig, axis = plt.subplots(figsize=(7, 6))
     points = None
-    for b, branch in enumerate(strings(locus["branch_names"])):
+    for b, branch in shown_branches(locus, lags):
         axis.plot(re[b], im[b], "-", color="0.7", linewidth=0.8)
         points = axis.scatter(re[b], im[b], c=v, cmap="viridis", s=12)
         axis.annotate(branch, (re[b][0], im[b][0]), fontsize=8)
     if points is not None:
         fig.colorbar(points, ax=axis).set_label(label("velocity", locus["velocity"]))
     for c in crossings:
-        if c["method"] == "root-locus" and c["fit"] == fit_name:
+        if c["method"] != "p-k" and c["fit"] == fit_name:
             axis.plot(c["eigenvalue_real"], c["eigenvalue_imag"], "rx", markersize=10)
             axis.annotate(f"{c['kind']} {c['speed']:.1f}", (c["eigenvalue_real"],
                                                            c["eigenvalue_imag"]), color="r")
     axis.axvline(0.0, color="k", linewidth=0.8)
     axis.set_xlabel(label("Re(s)", locus["eigenvalue_real"]))
     axis.set_ylabel(label("Im(s)", locus["eigenvalue_imag"]))
-    axis.set_title(f"velocity root locus, fit '{fit_name}'")
+    axis.set_title(f"{title}, fit '{fit_name}'" + ("" if lags else " (lag roots hidden)"))
     axis.grid(True, alpha=0.3)
-    return save(fig, out_dir, file_name("root_locus", fit_name))
+    return save(fig, out_dir, file_name(out_name, fit_name))
 
 
-def plot_vg_vf(f, fits, crossings, out_dir):
+def plot_vg_vf(f, loci, pk_path, crossings, args, title, out_name, out_dir):
+    """Damping (g or zeta) and frequency against velocity: the root loci `loci` (paths) and
+    the p-k sweep at pk_path; crossings as vertical lines."""
     fig, (damping_axis, frequency_axis) = plt.subplots(2, 1, sharex=True, figsize=(7, 7))
-    velocity_unit = "?"
-    for fit_name in fits:
-        locus = f["flutter/" + fit_name]
+    velocity_unit, damping_label = "?", ""
+    for path in loci:
+        locus = f[path]
         velocity_unit = unit(locus["velocity"])
         v = locus["velocity"][()]
-        for b, branch in enumerate(strings(locus["branch_names"])):
-            line, = damping_axis.plot(v, locus["damping_ratio"][b], "-",
-                                      label=f"{fit_name}: {branch}")
+        values, damping_label = damping(locus, args.damping)
+        for b, branch in shown_branches(locus, args.lags):
+            line, = damping_axis.plot(v, values[b], "-",
+                                      label=f"{path.rsplit('/', 1)[1]}: {branch}")
             frequency_axis.plot(v, locus["frequency_hz"][b], "-", color=line.get_color())
-    if "pk" in f:
-        pk = f["pk"]
+    if pk_path in f:
+        pk = f[pk_path]
         velocity_unit = unit(pk["velocity"])
         v = pk["velocity"][()]
+        values, damping_label = damping(pk, args.damping)
         for m, mode in enumerate(strings(pk["mode_names"])):
-            line, = damping_axis.plot(v, pk["damping_ratio"][m], "o--", markersize=3,
-                                      label=f"p-k: {mode}")
+            line, = damping_axis.plot(v, values[m], "o--", markersize=3, label=f"p-k: {mode}")
             frequency_axis.plot(v, pk["frequency_hz"][m], "o--", markersize=3,
                                 color=line.get_color())
     for c in crossings:
@@ -214,14 +319,107 @@ def plot_vg_vf(f, fits, crossings, out_dir):
         for axis in (damping_axis, frequency_axis):
             axis.axvline(c["speed"], color="r", linestyle=style, linewidth=0.7)
     damping_axis.axhline(0.0, color="k", linewidth=0.8)
-    damping_axis.set_ylabel("damping ratio zeta [1]")
+    damping_axis.set_ylabel(damping_label, fontsize=9)
     frequency_axis.set_ylabel("frequency [Hz]")
     frequency_axis.set_xlabel(f"velocity [{velocity_unit}]")
-    damping_axis.legend(fontsize=7, ncol=2)
-    damping_axis.set_title("V-g and V-f (lines: root locus, markers: p-k; red: crossings)")
+    outside_legend(damping_axis)
+    damping_axis.set_title(f"{title} (lines: root locus, markers: p-k; red: crossings)",
+                           fontsize=10)
     for axis in (damping_axis, frequency_axis):
         axis.grid(True, alpha=0.3)
-    return save(fig, out_dir, "vg_vf.png")
+    return save(fig, out_dir, out_name + ".png")
+
+
+def unit_circle(axis):
+    angle = np.linspace(0.0, 2.0 * np.pi, 361)
+    axis.plot(np.cos(angle), np.sin(angle), "k-", linewidth=0.8, label="|z| = 1")
+
+
+def plot_z_plane(f, fit_name, lags, out_dir):
+    """The z-roots of a sampled-data loop over speed, coloured by velocity, with the unit
+    circle (|z| > 1 unstable) and the crossings of it."""
+    locus = f["closed_loop/z_plane/" + fit_name]
+    v = locus["velocity"][()]
+    zr, zi = locus["z_real"][()], locus["z_imag"][()]
+    fig, axis = plt.subplots(figsize=(7, 6.4))
+    unit_circle(axis)
+    points = None
+    for b, branch in shown_branches(locus, lags):
+        axis.plot(zr[b], zi[b], "-", color="0.7", linewidth=0.8)
+        points = axis.scatter(zr[b], zi[b], c=v, cmap="viridis", s=10)
+    if points is not None:
+        fig.colorbar(points, ax=axis).set_label(label("velocity", locus["velocity"]))
+    if "crossings" in locus and locus["crossings/speed"].shape[0] > 0:
+        c = locus["crossings"]
+        axis.plot(c["z_real"][()], c["z_imag"][()], "rx", markersize=10, label="crossings")
+        for x, y, speed in zip(c["z_real"][()], c["z_imag"][()], c["speed"][()]):
+            axis.annotate(f"{speed:.1f}", (x, y), color="r")
+    axis.set_aspect("equal", adjustable="datalim")
+    axis.set_xlabel("Re(z)")
+    axis.set_ylabel("Im(z)")
+    period = locus.attrs.get("frame_period", float("nan"))
+    axis.set_title(f"z-plane root locus, fit '{fit_name}', T = {period:g} "
+                   f"{locus.attrs.get('frame_period_unit', '')}"
+                   + ("" if lags else " (real roots hidden)"), fontsize=10)
+    axis.grid(True, alpha=0.3)
+    axis.legend(fontsize=8)
+    return save(fig, out_dir, file_name("z_plane", fit_name))
+
+
+def plot_gain_sweep(f, name, out_dir):
+    """The lowest flutter speed against the gain multiplier, root locus and p-k."""
+    sweep = f["closed_loop/gain_sweeps/" + name]
+    m = sweep["multipliers"][()]
+    speeds = sweep["first_flutter_speed"][()]
+    columns = [name.decode() if isinstance(name, bytes) else str(name) for name in
+               sweep["first_flutter_speed"].attrs.get("column_names", ["root-locus", "p-k"])]
+    fig, axis = plt.subplots(figsize=(7, 4.5))
+    for column, style in zip(range(speeds.shape[1]), ("o-", "s--")):
+        if np.any(np.isfinite(speeds[:, column])):
+            axis.plot(m, speeds[:, column], style, markersize=4, label=columns[column])
+    axis.set_xlabel("gain multiplier [1]")
+    axis.set_ylabel(label("lowest flutter speed", sweep["first_flutter_speed"]))
+    axis.set_title(f"flutter speed against the gain of {sweep.attrs.get('block', name)}",
+                   fontsize=10)
+    axis.grid(True, alpha=0.3)
+    axis.legend(fontsize=8)
+    return save(fig, out_dir, file_name("gain_sweep", name))
+
+
+def plot_gain_root_locus(f, name, out_dir):
+    """The closed loop's roots against a gain multiplier at one speed, coloured by the
+    multiplier; the z-plane with the unit circle for a sampled loop."""
+    locus = f["closed_loop/gain_root_loci/" + name]
+    m = locus["multipliers"][()]
+    sampled = "z_real" in locus
+    re = locus["z_real" if sampled else "eigenvalue_real"][()]
+    im = locus["z_imag" if sampled else "eigenvalue_imag"][()]
+    fig, axis = plt.subplots(figsize=(7, 6))
+    if sampled:
+        unit_circle(axis)
+        axis.set_aspect("equal", adjustable="datalim")
+    else:
+        axis.axvline(0.0, color="k", linewidth=0.8)
+    points = None
+    for b in range(re.shape[0]):
+        axis.plot(re[b], im[b], "-", color="0.7", linewidth=0.8)
+        points = axis.scatter(re[b], im[b], c=m, cmap="plasma", s=10)
+    if points is not None:
+        fig.colorbar(points, ax=axis).set_label("gain multiplier [1]")
+    if "crossings" in locus and locus["crossings/multiplier"].shape[0] > 0:
+        c = locus["crossings"]
+        axis.plot(c["eigenvalue_real"][()], c["eigenvalue_imag"][()], "rx", markersize=10)
+        for x, y, k in zip(c["eigenvalue_real"][()], c["eigenvalue_imag"][()],
+                           c["multiplier"][()]):
+            axis.annotate(f"x{k:.3g}", (x, y), color="r")
+    part = "z" if sampled else "s"
+    axis.set_xlabel(f"Re({part})" + ("" if sampled else f" [{unit(locus['eigenvalue_real'])}]"))
+    axis.set_ylabel(f"Im({part})" + ("" if sampled else f" [{unit(locus['eigenvalue_imag'])}]"))
+    axis.set_title(f"root locus over the gain of {locus.attrs.get('block', name)} at "
+                   f"V = {locus.attrs.get('velocity', float('nan')):g} "
+                   f"{locus.attrs.get('velocity_unit', '')}", fontsize=10)
+    axis.grid(True, alpha=0.3)
+    return save(fig, out_dir, file_name("gain_root_locus", name))
 
 
 # ---- frequency responses ---------------------------------------------------------------------
@@ -556,14 +754,29 @@ def figure_jobs(f, args, out_dir):
     """(group, draw) for every figure the file's groups call for; draw() returns the PNG it
     wrote, or None when the group holds nothing to draw."""
     crossings = read_crossings(f)
+    closed_crossings = read_crossings(f, "closed_loop/crossings")
     fits = [n for n in f.get("fits", {}) if not args.fit or n in args.fit]
-    loci = [n for n in f.get("flutter", {}) if not args.fit or n in args.fit]
-    jobs = [(f"/fits/{n}", lambda n=n: plot_fit(f, n, tuple(args.element), out_dir))
-            for n in fits]
-    jobs += [(f"/flutter/{n}", lambda n=n: plot_root_locus(f, n, crossings, out_dir))
-             for n in loci]
-    if loci or "pk" in f:
-        jobs.append(("/flutter, /pk", lambda: plot_vg_vf(f, loci, crossings, out_dir)))
+    jobs = fit_jobs(f, fits, args, out_dir)
+    for base, pk, title, prefix, vg, vg_title in (
+            ("flutter", "pk", "velocity root locus", "root_locus", "vg_vf", "V-g and V-f"),
+            ("closed_loop/root_locus", "closed_loop/pk", "closed-loop velocity root locus",
+             "closed_loop_root_locus", "closed_loop_vg_vf", "closed-loop V-g and V-f")):
+        found = crossings if base == "flutter" else closed_crossings
+        loci = [f"{base}/{n}" for n in f.get(base, {}) if not args.fit or n in args.fit]
+        jobs += [(f"/{path}", lambda path=path, found=found, title=title, prefix=prefix:
+                  plot_root_locus(f, path, found, args.lags, title, prefix, out_dir))
+                 for path in loci]
+        if loci or pk in f:
+            jobs.append((f"/{base}, /{pk}",
+                         lambda loci=loci, pk=pk, found=found, vg=vg, vg_title=vg_title:
+                         plot_vg_vf(f, loci, pk, found, args, vg_title, vg, out_dir)))
+    jobs += [(f"/closed_loop/z_plane/{n}", lambda n=n: plot_z_plane(f, n, args.lags, out_dir))
+             for n in f.get("closed_loop/z_plane", {}) if not args.fit or n in args.fit]
+    jobs += [(f"/closed_loop/gain_sweeps/{n}", lambda n=n: plot_gain_sweep(f, n, out_dir))
+             for n in f.get("closed_loop/gain_sweeps", {})]
+    jobs += [(f"/closed_loop/gain_root_loci/{n}",
+              lambda n=n: plot_gain_root_locus(f, n, out_dir))
+             for n in f.get("closed_loop/gain_root_loci", {})]
     for n in f.get("simulations", {}):
         jobs.append((f"/simulations/{n}", lambda n=n: plot_history(f, n, args.columns, out_dir)))
         if "spectra" in f["simulations/" + n]:
@@ -594,8 +807,19 @@ def main(argv):
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("file", help="adam result file (.h5)")
     parser.add_argument("--out", help="output folder (default: <file stem>_plots)")
-    parser.add_argument("--element", nargs=2, type=int, default=[1, 1], metavar=("I", "J"),
-                        help="row and column of Q for the fit plots, from 1 (default 1 1)")
+    parser.add_argument("--element", nargs=2, metavar=("ROW", "COLUMN"),
+                        help="the element of Q for the fit plots, by name (a coordinate; a "
+                             "coordinate or control surface) or number from 1 (default: the "
+                             "--worst worst elements of each fit)")
+    parser.add_argument("--worst", type=int, default=2,
+                        help="fit plots per fit without --element: its worst elements by "
+                             "max error / max ||Q|| (default 2)")
+    parser.add_argument("--damping", choices=("g", "zeta"), default="g",
+                        help="V-g damping axis: Nastran's g = 2 Re(s) / |Im(s)| (default) or "
+                             "the damping ratio zeta = -Re(s) / |s|")
+    parser.add_argument("--lags", action="store_true",
+                        help="also draw the aerodynamic lag roots (real roots) in the root loci "
+                             "and V-g plots (hidden by default)")
     parser.add_argument("--fit", nargs="+", help="fits to plot (default: all)")
     parser.add_argument("--columns", nargs="+",
                         help="state/output names for the time histories (default: every gust "
@@ -604,6 +828,12 @@ def main(argv):
     parser.add_argument("--check", action="store_true",
                         help="fail unless every group drew its figure and every figure is a "
                              "non-empty PNG (for tests)")
+    parser.add_argument("--groups", nargs="+", metavar="PATH",
+                        help="draw only the figures of groups under these paths (e.g. "
+                             "/closed_loop /fits; default: every group)")
+    parser.add_argument("--expect", nargs="+", default=[], metavar="PNG",
+                        help="with --check, also fail unless these figures (file names in the "
+                             "output folder) were written")
     args = parser.parse_args(argv)
     out_dir = args.out or os.path.splitext(args.file)[0] + "_plots"
     os.makedirs(out_dir, exist_ok=True)
@@ -611,6 +841,8 @@ def main(argv):
     written, failed = [], []
     with h5py.File(args.file, "r") as f:
         for group, draw in figure_jobs(f, args, out_dir):
+            if args.groups and not any(group.startswith(path) for path in args.groups):
+                continue
             try:
                 path = draw()
             except Exception as error:  # one malformed group must not stop the others
@@ -625,6 +857,8 @@ def main(argv):
                 failed.append(group)
     if args.check:
         failed += [path for path in written if not is_png(path)]
+        failed += [f"expected {name}" for name in args.expect
+                   if os.path.join(out_dir, name) not in written]
         print(f"check: {len(written)} figures, {len(failed)} failed"
               + "".join(f"\n  FAILED {what}" for what in failed))
     if not written:
