@@ -31,6 +31,18 @@ if(ADAM_SANITIZE)
 endif()
 
 include(cmake/adam_dependencies.cmake)
+include(cmake/adam_python.cmake)
+# The Python module (tools/python) is built for the first python3 with numpy, when pybind11 is
+# there. Not under the sanitizers: the interpreter would need their runtimes preloaded.
+if(NOT ADAM_SANITIZE)
+  adam_find_python(ADAM_NUMPY_PYTHON numpy)
+  if(ADAM_NUMPY_PYTHON)
+    set(PYBIND11_FINDPYTHON ON)
+    set(Python_EXECUTABLE ${ADAM_NUMPY_PYTHON})
+    find_package(pybind11 2.6 CONFIG QUIET)
+  endif()
+endif()
+option(ADAM_PYTHON "Build the Python module adam (pybind11)" ${pybind11_FOUND})
 if(ADAM_BUILD_TESTS)
   find_package(GTest REQUIRED)
 endif()

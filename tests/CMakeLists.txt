@@ -22,17 +22,12 @@ adam_layer_tests(tools adam_cli hdf5::hdf5)
 # read them: a writer executable (fixture) and tests/outputs/read_h5.py.
 add_executable(outputs_write_sample_result outputs/write_sample_result.cc)
 target_link_libraries(outputs_write_sample_result PRIVATE adam_outputs)
-# The first python3 with h5py and numpy (a pyenv python3 on PATH may lack Debian's h5py).
-find_program(ADAM_PATH_PYTHON3 python3)
-set(ADAM_H5PY_PYTHON python3)
-foreach(candidate IN ITEMS ${ADAM_PATH_PYTHON3} /usr/bin/python3)
-  execute_process(COMMAND ${candidate} -c "import h5py, numpy" RESULT_VARIABLE h5py_status
-                  OUTPUT_QUIET ERROR_QUIET)
-  if(h5py_status EQUAL 0)
-    set(ADAM_H5PY_PYTHON ${candidate})
-    break()
-  endif()
-endforeach()
+# The first python3 with h5py and numpy (cmake/adam_python.cmake); without one the tests run
+# python3 and fail on the import, naming it.
+adam_find_python(ADAM_H5PY_PYTHON h5py numpy)
+if(NOT ADAM_H5PY_PYTHON)
+  set(ADAM_H5PY_PYTHON python3)
+endif()
 set(ADAM_SAMPLE_H5 ${CMAKE_CURRENT_BINARY_DIR}/outputs_sample.h5)
 set(ADAM_SAMPLE_JSON ${CMAKE_CURRENT_BINARY_DIR}/outputs_sample.json)
 add_test(NAME outputs_write_sample_result
@@ -100,3 +95,39 @@ add_test(NAME outputs_read_interrupted_h5 COMMAND ${ADAM_H5PY_PYTHON}
 set_tests_properties(outputs_write_interrupted_result PROPERTIES
                      FIXTURES_SETUP outputs_interrupted)
 set_tests_properties(outputs_read_interrupted_h5 PROPERTIES FIXTURES_REQUIRED outputs_interrupted)
+
+# The figures of the closed-loop models drawn from their result files: the analog loop's
+# closed-loop root locus and V-g, gain sweep and gain root locus; the digital loop's z-plane
+# locus and z-plane gain root locus (--check --expect fails when one is missing or empty); the
+# other groups are drawn by the tests above, so --groups leaves them out.
+add_test(NAME outputs_plot_closed_loop_results COMMAND ${ADAM_H5PY_PYTHON}
+         ${PROJECT_SOURCE_DIR}/tools/plot_results.py ${ADAM_FSS_H5}
+         --out ${CMAKE_CURRENT_BINARY_DIR}/flap_3dof_fss_plots --groups /closed_loop /fits --check
+         --expect closed_loop_root_locus_roger.png closed_loop_vg_vf.png
+                  gain_sweep_control.k_plunge.png gain_root_locus_gain_at_305.png)
+add_test(NAME outputs_plot_digital_results COMMAND ${ADAM_H5PY_PYTHON}
+         ${PROJECT_SOURCE_DIR}/tools/plot_results.py ${ADAM_DIGITAL_H5}
+         --out ${CMAKE_CURRENT_BINARY_DIR}/flap_3dof_digital_plots --groups /closed_loop/z_plane
+         /closed_loop/gain_root_loci --check --expect z_plane_roger.png gain_root_locus_gain_at_300.png)
+set_tests_properties(outputs_plot_closed_loop_results PROPERTIES FIXTURES_REQUIRED flap_3dof_fss_run)
+set_tests_properties(outputs_plot_digital_results PROPERTIES FIXTURES_REQUIRED flap_3dof_digital_run)
+
+# The Python module (tools/python), with the interpreter it was built for: its own checks
+# (tests/tools/adam_module_test.py), and examples/python/hodges_pierce.py against the result
+# file `adam run` wrote for the same deck.
+if(ADAM_PYTHON)
+  set(ADAM_PYTHON_ENV PYTHONPATH=${PROJECT_BINARY_DIR}/tools/python MPLBACKEND=Agg)
+  set(ADAM_HP_H5 ${CMAKE_CURRENT_BINARY_DIR}/hodges_pierce.h5)
+  add_test(NAME tools_run_hodges_pierce
+           COMMAND adam run ${PROJECT_SOURCE_DIR}/models/hodges_pierce/hodges_pierce.yaml
+                   -o ${ADAM_HP_H5})
+  add_test(NAME tools_python_module COMMAND ${Python_EXECUTABLE}
+           ${CMAKE_CURRENT_SOURCE_DIR}/tools/adam_module_test.py ${PROJECT_SOURCE_DIR})
+  add_test(NAME tools_python_example COMMAND ${Python_EXECUTABLE}
+           ${PROJECT_SOURCE_DIR}/examples/python/hodges_pierce.py --h5 ${ADAM_HP_H5}
+           --out ${CMAKE_CURRENT_BINARY_DIR}/python_example)
+  set_tests_properties(tools_python_module tools_python_example PROPERTIES
+                       ENVIRONMENT "${ADAM_PYTHON_ENV}")
+  set_tests_properties(tools_run_hodges_pierce PROPERTIES FIXTURES_SETUP hodges_pierce_run)
+  set_tests_properties(tools_python_example PROPERTIES FIXTURES_REQUIRED hodges_pierce_run)
+endif()

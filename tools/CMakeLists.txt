@@ -7,6 +7,9 @@ add_library(adam_cli ${ADAM_CLI_SOURCES})
 target_link_libraries(adam_cli PUBLIC adam_inputs adam_outputs)
 add_executable(adam cli/main.cc)
 target_link_libraries(adam PRIVATE adam_cli)
+if(ADAM_PYTHON)
+  add_subdirectory(python)
+endif()
 
 # Benchmarks are built on request (`cmake --build build --target benchmarks`), not by `all`:
 # the test suite does not need them, and CI builds `all` twice.

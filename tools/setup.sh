@@ -12,7 +12,7 @@ cd "$(dirname "$0")/.."
 
 packages=(build-essential cmake pkg-config libeigen3-dev libsundials-dev libsuitesparse-dev
           libhdf5-dev libyaml-cpp-dev libopenblas-dev python3 python3-h5py
-          python3-numpy python3-matplotlib hdf5-tools)
+          python3-numpy python3-matplotlib hdf5-tools pybind11-dev python3-dev)
 # The demo builds the CLI alone; the test suite needs GoogleTest.
 test_packages=(libgtest-dev)
 # Only the fuzz target needs clang; libclang-rt-14-dev (the fuzzer and sanitizer runtimes) is

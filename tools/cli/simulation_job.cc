@@ -32,9 +32,7 @@
 #include "tools/cli/job_steps.h"
 
 namespace adam::cli {
-namespace {
 
-// States are "q:x" in the plant alone and "plant.q:x" in a closed loop.
 Eigen::VectorXd InitialState(const StateSpace& system, const SimulationSpec& spec,
                              const std::string& prefix) {
   Eigen::VectorXd x0 = Eigen::VectorXd::Zero(system.num_states());
@@ -51,6 +49,8 @@ Eigen::VectorXd InitialState(const StateSpace& system, const SimulationSpec& spe
   }
   return x0;
 }
+
+namespace {
 
 // The real part of the eigenvector of `a` whose eigenvalue is nearest `s`, its first `head`
 // entries (the continuous states of a sampled loop's frame state) scaled to a largest entry
@@ -389,6 +389,8 @@ CommandInputs MakeCommandInputs(const SimulationSpec& spec,
   return inputs;
 }
 
+}  // namespace
+
 SimulationOptions ToSimulationOptions(const SimulationSpec& spec) {
   SimulationOptions options;
   options.t_final = spec.duration;
@@ -398,6 +400,8 @@ SimulationOptions ToSimulationOptions(const SimulationSpec& spec) {
   options.linear_solver = spec.linear_solver;
   return options;
 }
+
+namespace {
 
 TimeHistorySpec HistoryOf(const SimulationSpec& spec, const std::string& fit, double velocity,
                           double density, const StateSpace& system,
@@ -534,12 +538,11 @@ void RunNonlinearSimulation(const Deck& deck, const SimulationSpec& spec, const 
   }
 }
 
-// The simulated LTI system: the closed loop (opened at `open_at`), or the plant alone with its
-// input derivatives moved into the outputs (EliminateInputDerivatives, as the closed loop does),
-// so that the jumps of a gust's derivatives reach no state.
+}  // namespace
+
 StateSpace LinearSystem(const Deck& deck, const SimulationSpec& spec, const JobFit& fit,
                         const FlightCondition& condition, const AnalysedLoops& loops,
-                        const std::vector<std::string>& open_at = {}) {
+                        const std::vector<std::string>& open_at) {
   if (spec.closed_loop) {
     ClosedLoopOptions options;
     options.open_at = open_at;
@@ -551,6 +554,8 @@ StateSpace LinearSystem(const Deck& deck, const SimulationSpec& spec, const JobF
   if (structure.num_gusts() == 0) return plant;
   return EliminateInputDerivatives(plant, structure.num_controls() + structure.num_gusts());
 }
+
+namespace {
 
 // Keeps every output sample after `settle_s` for the spectra, and passes all to the file.
 class RecordingTee : public OutputSink {

@@ -9,7 +9,11 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Dense>
+
+#include "engine/simulator.h"
 #include "inputs/deck.h"
+#include "models/aeroelastic_state_space.h"
 #include "models/flight_control_system.h"
 #include "models/flutter_analysis.h"
 #include "outputs/result_file.h"
@@ -44,6 +48,21 @@ struct VerificationRow {
   bool closed_loop = false;
   ResponseCheck below, above;
 };
+
+// Pieces of a simulation that the Python module (tools/python) shares with the job.
+// The initial state the spec's initial conditions give; states are "q:x" in the plant alone
+// and "plant.q:x" in a closed loop (prefix "plant."). Throws std::invalid_argument for a
+// coordinate that is not in the state space.
+Eigen::VectorXd InitialState(const StateSpace& system, const SimulationSpec& spec,
+                             const std::string& prefix);
+// CVODE's options from the spec (duration, output step, tolerances, linear solver).
+SimulationOptions ToSimulationOptions(const SimulationSpec& spec);
+// The simulated LTI system: the closed loop (opened at `open_at`), or the plant alone with its
+// input derivatives moved into the outputs (EliminateInputDerivatives, as the closed loop does),
+// so that the jumps of a gust's derivatives reach no state.
+StateSpace LinearSystem(const Deck& deck, const SimulationSpec& spec, const JobFit& fit,
+                        const FlightCondition& condition, const AnalysedLoops& loops,
+                        const std::vector<std::string>& open_at = {});
 
 // One of the deck's simulations, streamed to /simulations/<name> and reported.
 void RunDeckSimulation(const Deck& deck, const SimulationSpec& spec,
