@@ -49,7 +49,7 @@ run_tests() {  # run_tests DIR
     awk '/Test +#[0-9]+:/ { if (++n % 100 == 0) printf "adam tests: %d done\n", n; fflush() }' ||
     status=$?
   awk '/^ *Start +[0-9]+:|^ *[0-9]+\/[0-9]+ Test +#|tests passed, / { failed = 0 }
-       /\*\*\*Failed|\*\*\*Exception|\*\*\*Timeout|\*\*\*Not Run|Not Run/ { failed = 1 }
+       /\*\*\*(Failed|Exception|Timeout)|Not Run/ { failed = 1 }
        failed' "$log"
   sed -n '/tests passed, /,$p' "$log"
   echo "adam tests: full log in $log"
