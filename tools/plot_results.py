@@ -258,10 +258,18 @@ def damping(group, measure):
     real; or the damping ratio zeta = -Re(s) / |s| (zeta > 0 is stable)."""
     if measure == "zeta":
         return group["damping_ratio"][()], "zeta = -Re(s) / |s| [1] (> 0 stable)"
+    text = "g = 2 Re(s) / |Im(s)| [1] (> 0 unstable)"
+    if "eigenvalue_real" not in group:
+        # Plain p-k curves store zeta and f only: Re(s) / |Im(s)| = -zeta / sqrt(1 - zeta^2).
+        zeta = group["damping_ratio"][()]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            g = np.where(group["frequency_hz"][()] != 0.0, -2.0 * zeta / np.sqrt(1.0 - zeta ** 2),
+                         np.nan)
+        return g, text
     re, im = group["eigenvalue_real"][()], group["eigenvalue_imag"][()]
     with np.errstate(divide="ignore", invalid="ignore"):
         g = np.where(np.abs(im) > 0.0, 2.0 * re / np.abs(im), np.nan)
-    return g, "g = 2 Re(s) / |Im(s)| [1] (> 0 unstable)"
+    return g, text
 
 
 def plot_root_locus(f, path, crossings, lags, title, out_name, out_dir):
