@@ -15,6 +15,8 @@ endif()
 
 option(ADAM_WERROR "Treat warnings as errors" OFF)
 option(ADAM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+# The demo (tools/setup.sh demo) builds the CLI alone, without GoogleTest.
+option(ADAM_BUILD_TESTS "Build the test suite (needs GoogleTest)" ON)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
 # GCC 12's middle-end -Wuse-after-free fires inside Eigen's aligned allocator (Memory.h) after
@@ -39,7 +41,21 @@ if(ADAM_SANITIZE)
 endif()
 
 include(cmake/adam_dependencies.cmake)
-find_package(GTest REQUIRED)
+include(cmake/adam_python.cmake)
+# The Python module (tools/python) is built for the first python3 with numpy, when pybind11 is
+# there. Not under the sanitizers: the interpreter would need their runtimes preloaded.
+if(NOT ADAM_SANITIZE)
+  adam_find_python(ADAM_NUMPY_PYTHON numpy)
+  if(ADAM_NUMPY_PYTHON)
+    set(PYBIND11_FINDPYTHON ON)
+    set(Python_EXECUTABLE ${ADAM_NUMPY_PYTHON})
+    find_package(pybind11 2.6 CONFIG QUIET)
+  endif()
+endif()
+option(ADAM_PYTHON "Build the Python module adam (pybind11)" ${pybind11_FOUND})
+if(ADAM_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+endif()
 
 # The version string written into every result file as provenance.
 add_compile_definitions(ADAM_VERSION="${PROJECT_VERSION}")
@@ -55,5 +71,11 @@ add_subdirectory(tools)
 # compiles only inputs/ with clang and links these libraries.
 export(TARGETS adam_engine adam_models FILE ${PROJECT_BINARY_DIR}/adam_lower_layers.cmake)
 
-enable_testing()
-add_subdirectory(tests)
+# The library that programs link: headers under include/adam/, find_package(adam) and
+# adam::adam (cmake/adam_package.cmake; examples/consumer uses it).
+include(cmake/adam_package.cmake)
+
+if(ADAM_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -17,6 +17,9 @@ if(ADAM_MPI)
 endif()
 add_executable(adam cli/main.cc)
 target_link_libraries(adam PRIVATE adam_cli)
+if(ADAM_PYTHON)
+  add_subdirectory(python)
+endif()
 
 # Benchmarks are built on request (`cmake --build build --target benchmarks`), not by `all`:
 # the test suite does not need them, and CI builds `all` twice.
