@@ -284,6 +284,44 @@ TEST_F(CliTest, UsageErrorsExitWithTwo) {
   EXPECT_EQ(RunAdam("flutter --help", dir_).exit_code, 0);
 }
 
+TEST_F(CliTest, VersionIsTheProjectVersion) {
+  const CommandResult version = RunAdam("--version", dir_);
+  EXPECT_EQ(version.exit_code, 0);
+  EXPECT_EQ(version.output.rfind(std::string("adam ") + ADAM_VERSION, 0), 0u) << version.output;
+}
+
+// Each subcommand's --help lists its own options, not another's, and exits 0.
+TEST_F(CliTest, EachSubcommandHasItsOwnHelp) {
+  const std::map<std::string, std::vector<std::string>> own = {
+      {"run", {"adam run", "--json"}},
+      {"verify", {"adam verify", "--margin"}},
+      {"fit", {"adam fit", "--target", "--max-order"}},
+      {"generate typical-section", {"adam generate typical-section", "--omega-alpha", "--v-min"}},
+      {"generate nastran", {"adam generate nastran", "--op4", "--refc", "--v-min"}}};
+  for (const auto& [command, texts] : own) {
+    const CommandResult help = RunAdam(command + " --help", dir_);
+    EXPECT_EQ(help.exit_code, 0) << command;
+    for (const std::string& text : texts) {
+      EXPECT_NE(help.output.find(text), std::string::npos) << command << ": " << help.output;
+    }
+  }
+  EXPECT_EQ(RunAdam("run --help", dir_).output.find("--margin"), std::string::npos);
+  EXPECT_EQ(RunAdam("verify --help", dir_).output.find("--omega-alpha"), std::string::npos);
+}
+
+TEST_F(CliTest, UnknownOptionIsAUsageErrorThatNamesItAndTheCommandsHelp) {
+  const CommandResult unknown = RunAdam("flutter deck.yaml --frobnicate", dir_);
+  EXPECT_EQ(unknown.exit_code, 2);
+  EXPECT_NE(unknown.output.find("--frobnicate"), std::string::npos) << unknown.output;
+  EXPECT_NE(unknown.output.find("adam flutter --help"), std::string::npos) << unknown.output;
+  const CommandResult number = RunAdam("verify deck.yaml --margin fast", dir_);
+  EXPECT_EQ(number.exit_code, 2);
+  EXPECT_NE(number.output.find("--margin expects a finite number; found 'fast'"),
+            std::string::npos)
+      << number.output;
+  EXPECT_EQ(RunAdam("run deck.yaml --quiet --verbose", dir_).exit_code, 2);
+}
+
 TEST_F(CliTest, MissingDeckExitsWithTwoAndNamesIt) {
   const CommandResult run = RunAdam("run nowhere.yaml -o out.h5", dir_);
   EXPECT_EQ(run.exit_code, 2);

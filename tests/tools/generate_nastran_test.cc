@@ -2,7 +2,7 @@
 // Hodges & Pierce section in its normal modes, in in-lbf-s, an f06 excerpt and an OP4 QHH),
 // one command writes a deck whose p-k flutter speed is the section's in SI, and `adam flutter`
 // runs it.
-#include "tools/cli/generate_nastran.h"
+#include "tools/cli/commands.h"
 
 #include <sys/wait.h>
 
@@ -25,7 +25,7 @@
 #include "outputs/op4_writer.h"
 #include "tests/nastran_f06_excerpt.h"
 #include "tests/scratch_directory.h"
-#include "tools/cli/arguments.h"
+#include "tools/cli/usage_error.h"
 
 namespace adam {
 namespace {
@@ -74,7 +74,7 @@ class GenerateNastranTest : public adam::testing::ScratchDirectoryTest {
     for (double value : kReducedFrequencies) k += (k.empty() ? "" : ",") + FormatRoundTrip(value);
     const double density = 1.225 / kKgPerSlinch / std::pow(kInchesPerMeter, 3);
     std::istringstream words(
-        "nastran --op4 " + Path("qhh.op4") + " --f06 " + Path("wing.f06") + " --refc " +
+        "generate nastran --op4 " + Path("qhh.op4") + " --f06 " + Path("wing.f06") + " --refc " +
         FormatRoundTrip(2.0 * kInchesPerMeter) + " --mach 0 --k " + k + " --density " +
         FormatRoundTrip(density) + " --v-max " + FormatRoundTrip(300.0 * kInchesPerMeter) +
         " --v-count 40 -o " + Path("wing.yaml") + extra);
@@ -85,7 +85,7 @@ class GenerateNastranTest : public adam::testing::ScratchDirectoryTest {
 TEST_F(GenerateNastranTest, DeckGivesTheSectionsFlutterSpeed) {
   const AeroelasticPlant si = MakeTypicalSection(HodgesPierceSection(), kReducedFrequencies);
   WriteNastranModel(si);
-  ASSERT_EQ(cli::RunGenerateNastran(Arguments("")), 0);
+  ASSERT_EQ(cli::Dispatch(Arguments("")), 0);
   const Deck deck = ReadDeck(Path("wing.yaml"));
   EXPECT_EQ(deck.plant.structure.coordinates[0].rfind("mode1_", 0), 0u);
   EXPECT_EQ(deck.plant.reference.semichord, kInchesPerMeter);
@@ -128,7 +128,7 @@ TEST_F(GenerateNastranTest, ExtraPointsBecomeControlSurfaces) {
     q.values = bigger;
   }
   WriteOp4(Path("qhh.op4"), h_set, Op4WriteOptions());
-  ASSERT_EQ(cli::RunGenerateNastran(Arguments("")), 0);
+  ASSERT_EQ(cli::Dispatch(Arguments("")), 0);
   const Deck deck = ReadDeck(Path("wing.yaml"));
   EXPECT_EQ(deck.plant.structure.control_surfaces, std::vector<std::string>({"extra_point_1"}));
   ASSERT_EQ(deck.plant.tables[0].num_columns(), 3);
@@ -159,7 +159,7 @@ TEST_F(GenerateNastranTest, MachKPairsComeFromTheF06Echo) {
     const auto at = std::find(args.begin(), args.end(), option);
     args.erase(at, at + 2);
   }
-  ASSERT_EQ(cli::RunGenerateNastran(args), 0);
+  ASSERT_EQ(cli::Dispatch(args), 0);
   const Deck deck = ReadDeck(Path("wing.yaml"));
   std::vector<double> expected = kReducedFrequencies;
   expected.insert(expected.begin(), 0.0);  // Q(0) from the lowest k
@@ -169,7 +169,7 @@ TEST_F(GenerateNastranTest, MachKPairsComeFromTheF06Echo) {
 TEST_F(GenerateNastranTest, CountsThatDoNotFitAreUsageErrors) {
   WriteNastranModel(MakeTypicalSection(HodgesPierceSection(), kReducedFrequencies));
   try {
-    cli::RunGenerateNastran(Arguments(" --mach 0,0.5"));
+    cli::Dispatch(Arguments(" --mach 0,0.5"));
     FAIL() << "no UsageError";
   } catch (const cli::UsageError& error) {
     EXPECT_NE(std::string(error.what()).find("the (Mach, k) list gives 26 (Mach, k) pairs but '" +
@@ -177,7 +177,7 @@ TEST_F(GenerateNastranTest, CountsThatDoNotFitAreUsageErrors) {
               std::string::npos)
         << error.what();
   }
-  EXPECT_THROW(cli::RunGenerateNastran(Arguments(" --modes 1:3")), cli::UsageError);
+  EXPECT_THROW(cli::Dispatch(Arguments(" --modes 1:3")), cli::UsageError);
 }
 
 }  // namespace

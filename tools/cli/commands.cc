@@ -2,10 +2,9 @@
 
 #include <cmath>
 #include <iostream>
-#include <map>
 
 #include "inputs/deck.h"
-#include "tools/cli/arguments.h"
+#include "tools/cli/command_line.h"
 #include "tools/cli/generate.h"
 #include "tools/cli/job.h"
 #include "tools/cli/output_paths.h"
@@ -13,51 +12,18 @@
 namespace adam::cli {
 namespace {
 
-constexpr const char* kUsage = R"(usage: adam <command> [options]
-
-adam is an aeroservoelastic analysis engine: it fits the tabulated unsteady aerodynamics of a
+constexpr const char* kDescription = R"(adam is an aeroservoelastic analysis engine: it fits the tabulated unsteady aerodynamics of a
 model deck, builds the aeroelastic state space, finds flutter and divergence by a velocity root
 locus (checked by p-k on the table), and confirms them with CVODE time histories, all written
-to one HDF5 file.
+to one HDF5 file.)";
 
-commands:
-  run DECK        everything the deck asks for: fits, flutter, simulations
-  fit DECK        the rational fits only, with their errors
-  flutter DECK    fits, velocity root locus and p-k; the flutter/divergence table
-  simulate DECK   fits and the deck's time histories (flutter first when a simulation's speed
-                  is a fraction of the flutter speed)
-  verify DECK     flutter as `flutter` does, then every root-locus (or z-plane) crossing
-                  simulated just below and just above its speed, and the time history's
-                  growth rate and frequency compared with the eigenvalue's: a table, and exit
-                  code 1 if any crossing is not confirmed (--margin F: the fraction, 0.02)
-  generate typical-section [options] -o DECK.yaml
-                  write a Theodorsen typical-section deck (adam generate --help)
-  generate nastran --op4 F --f06 F --refc C --mach M --k LIST --density RHO --v-max V -o DECK.yaml
-                  a deck over a Nastran SOL 145 run's files (adam generate nastran --help)
-
-  fit DECK --target 0.05% [--family minimum_state|roger|pade] [--max-order N]
-                  also the smallest order of that family (default minimum_state, orders up
-                  to 10) whose root-locus crossings all lie within the target of p-k on the
-                  table; the search table, /fit_search and the chosen fit; exit 1 if none does
-
-options of run, fit, flutter, simulate, verify:
-  -o FILE         result file (default: the deck's outputs.hdf5, else <deck stem>.h5)
-  --json FILE     also write the crossing table as JSON
-  --help          this text
-
+constexpr const char* kExitCodes = R"(
 exit codes: 0 success; 1 an analysis failed, found a loop unstable at its first speed or a
 crossing its time histories do not confirm (the file keeps every other result; /job says
-which); 2 bad input or usage, found before any work
-)";
+which); 2 bad input or usage, found before any work)";
 
 // Simulations at 2 % below and above each crossing speed, as the issue asks of a flutter check.
 constexpr double kDefaultVerifyMargin = 0.02;
-
-std::string JoinCommandLine(const std::string& command, const std::vector<std::string>& args) {
-  std::string line = "adam " + command;
-  for (const std::string& a : args) line += " " + a;
-  return line;
-}
 
 // "0.05%" or "0.0005": a relative target.
 double ParseTarget(const std::string& text) {
@@ -77,11 +43,9 @@ double ParseTarget(const std::string& text) {
 }
 
 // adam fit --target T [--family F] [--max-order N].
-void ReadFitSearchOptions(const std::string& command, const ParsedArguments& args,
-                          JobRequest* request) {
+void ReadFitSearchOptions(const GivenOptions& args, JobRequest* request) {
   const bool asked = args.has("--target") || args.has("--family") || args.has("--max-order");
   if (!asked) return;
-  if (command != "fit") throw UsageError("--target, --family and --max-order are options of fit");
   if (!args.has("--target")) throw UsageError("--family and --max-order need --target");
   request->fit_target = ParseTarget(*args.option("--target"));
   if (const std::optional<std::string> family = args.option("--family")) {
@@ -112,52 +76,96 @@ std::vector<OutputPath> NamedOutputs(const Deck& deck, const JobRequest& request
   return outputs;
 }
 
-int RunDeckCommand(const std::string& command, const std::vector<std::string>& raw) {
-  const ParsedArguments args = ParseArguments(
-      raw, {"-o", "--json", "--margin", "--target", "--family", "--max-order"}, {"--help"});
-  if (args.has("--help")) {
-    std::cout << kUsage;
-    return 0;
-  }
-  if (args.positional.size() != 1) {
-    throw UsageError(command + " expects one deck; found " + std::to_string(args.positional.size()) +
-                     " arguments");
-  }
-  JobRequest request;
-  request.flutter = command == "run" || command == "flutter" || command == "verify";
-  request.simulations = command == "run" || command == "simulate";
+// What each deck command asks of the job.
+struct DeckCommand {
+  const char* name;
+  const char* summary;  // its line in `adam --help`
+  const char* details;  // the end of its own --help
+  bool flutter;
+  bool simulations;
+};
+
+constexpr DeckCommand kDeckCommands[] = {
+    {"run", "everything the deck asks for: fits, flutter, simulations", "", true, true},
+    {"fit", "the rational fits only, with their errors (--target: an order search)",
+     "With --target, also the smallest order of the family (default minimum_state, orders up to\n"
+     "10) whose root-locus crossings all lie within the target of p-k on the table: the search\n"
+     "table, /fit_search and the chosen fit; exit 1 if none does.",
+     false, false},
+    {"flutter", "fits, velocity root locus and p-k; the flutter/divergence table", "", true, false},
+    {"simulate", "fits and the deck's time histories",
+     "Flutter runs first when a simulation's speed is a fraction of the flutter speed.", false,
+     true},
+    {"verify", "flutter, then every crossing confirmed by time histories",
+     "Flutter as `flutter` does, then every root-locus (or z-plane) crossing simulated just\n"
+     "below and just above its speed (--margin F: the fraction, 0.02), and the time history's\n"
+     "growth rate and frequency compared with the eigenvalue's: a table, and exit code 1 if any\n"
+     "crossing is not confirmed.",
+     true, false},
+};
+
+std::vector<OptionSpec> DeckOptions(const std::string& command) {
+  std::vector<OptionSpec> specs = {
+      {"deck", "DECK", "the model deck (docs/input-format.md)"},
+      {"-o", "FILE", "result file (default: the deck's outputs.hdf5, else <deck stem>.h5)"},
+      {"--json", "FILE", "also write the crossing table as JSON (docs/result.schema.json)"}};
   if (command == "verify") {
+    specs.push_back({"--margin", "F", "simulate at (1 -+ F) x each crossing speed (0.02)"});
+  }
+  if (command == "fit") {
+    specs.push_back({"--target", "T", "relative target of the order search: 0.05% or 0.0005"});
+    specs.push_back({"--family", "NAME", "minimum_state (default), roger or pade"});
+    specs.push_back({"--max-order", "N", "highest order searched (default 10)"});
+  }
+  return specs;
+}
+
+int RunDeckCommand(const DeckCommand& command, const GivenOptions& args,
+                   const std::string& command_line, Verbosity verbosity) {
+  JobRequest request;
+  request.flutter = command.flutter;
+  request.simulations = command.simulations;
+  request.verbosity = verbosity;
+  if (std::string(command.name) == "verify") {
     request.verify_margin = args.number("--margin", kDefaultVerifyMargin);
     if (!(request.verify_margin > 0.0 && request.verify_margin < 0.5)) {
       throw UsageError("--margin must be in (0, 0.5); found " + std::to_string(request.verify_margin));
     }
-  } else if (args.has("--margin")) {
-    throw UsageError("--margin is an option of verify only");
   }
-  ReadFitSearchOptions(command, args, &request);
+  if (std::string(command.name) == "fit") ReadFitSearchOptions(args, &request);
   request.hdf5_path = args.option("-o").value_or("");
   request.json_path = args.option("--json").value_or("");
-  request.command_line = JoinCommandLine(command, raw);
-  const Deck deck = ReadDeck(args.positional[0]);
+  request.command_line = command_line;
+  const Deck deck = ReadDeck(*args.option("deck"));
   CheckOutputPaths(NamedOutputs(deck, request), deck.input_files);
   return RunJob(deck, request, std::cout);
+}
+
+void AddDeckCommands(CommandLine& line, const std::string& command_line) {
+  for (const DeckCommand& command : kDeckCommands) {
+    CLI::App* app = line.Add(nullptr, command.name, command.summary);
+    app->footer(command.details);
+    const auto args = std::make_shared<GivenOptions>(app, DeckOptions(command.name));
+    line.SetAction(app, [&command, args, &command_line](Verbosity verbosity) {
+      return RunDeckCommand(command, *args, command_line, verbosity);
+    });
+  }
+}
+
+std::string Joined(const std::vector<std::string>& args) {
+  std::string line = "adam";
+  for (const std::string& a : args) line += " " + a;
+  return line;
 }
 
 }  // namespace
 
 int Dispatch(const std::vector<std::string>& args) {
-  if (args.empty() || args[0] == "--help" || args[0] == "-h" || args[0] == "help") {
-    std::cout << kUsage;
-    return args.empty() ? 2 : 0;
-  }
-  const std::string command = args[0];
-  const std::vector<std::string> rest(args.begin() + 1, args.end());
-  if (command == "generate") return RunGenerate(rest);
-  if (command == "run" || command == "fit" || command == "flutter" || command == "simulate" ||
-      command == "verify") {
-    return RunDeckCommand(command, rest);
-  }
-  throw UsageError("unknown command '" + command + "'");
+  const std::string command_line = Joined(args);
+  CommandLine line(kDescription, kExitCodes);
+  AddDeckCommands(line, command_line);
+  AddGenerateCommands(line);
+  return line.Run(args);
 }
 
 }  // namespace adam::cli

@@ -11,44 +11,54 @@
 
 #include "inputs/deck_writer.h"
 #include "models/typical_section.h"
-#include "tools/cli/arguments.h"
+#include "tools/cli/command_line.h"
+#include "inputs/matrix_source.h"
 #include "tools/cli/generate_nastran.h"
 
 namespace adam::cli {
 namespace {
 
-constexpr const char* kUsage = R"(usage: adam generate typical-section [options] -o DECK.yaml
-
-Writes a model deck for a typical section with Theodorsen aerodynamics (M q'' + K q =
+constexpr const char* kDescription = R"(Writes a model deck for a typical section with Theodorsen aerodynamics (M q'' + K q =
 q_dyn b^2 Qhat(ik) q, q = {h/b, alpha[, beta]}) and its GAF table as CSV next to it, with a
 Roger fit (lags 0.1, 0.3, 0.8), an ADAM Pade N4/D2 fit, a velocity root locus with p-k, and
-time histories at 0.95 and 1.05 times the Pade flutter speed.
+time histories at 0.95 and 1.05 times the Pade flutter speed. Defaults: the preset's values.)";
 
-options (defaults: the preset's values):
-  --preset NAME         hodges-pierce (2-DOF, BENCHMARKS case TS-HP) or flap-3dof (FL-3)
-  --circulation KIND    exact (Bessel functions) or jones (R.T. Jones' two-lag form)
-  --flap / --no-flap    3-DOF with a trailing-edge flap, or 2-DOF
-  --semichord B         b [m]                       --density RHO  [kg/m^3], also defines mu
-  --mu MU               mass ratio m/(pi rho b^2)   --a A          elastic axis [semichords]
-  --c C                 flap hinge [semichords]     --x-alpha X    CG aft of EA [semichords]
-  --r-alpha2 R2         pitch radius of gyration^2  --x-beta X     flap CG aft of hinge
-  --r-beta2 R2          flap radius of gyration^2
-  --hinge-drive         3-DOF: the flap's hinge spring is anchored to an actuator angle
-                        d = "flap_drive" (a control input, K_sc = -K_beta)
-  --le-flap E           2-DOF: a prescribed leading-edge flap "le_flap" hinged at E
-  --te-flap C           2-DOF: a prescribed trailing-edge flap "te_flap" hinged at C
-  --gust                a gust column "wg" (the gust angle w_g / V at the leading edge,
-                        Sears' function), with a 1-cosine gust, Dryden turbulence and a
-                        CS/FAR 25.341 gradient-length sweep at 0.8 x the Pade flutter speed
-  --omega-h W  --omega-alpha W  --omega-beta W      uncoupled frequencies [rad/s]
-  --k LIST              reduced frequencies, comma separated (default 0 .. 3, 18 values)
-  --v-max V             top of the velocity sweep [m/s] (default 4 b omega_alpha); it
-                        starts where every mode's k = b omega / V is inside the table
-  --v-count N           velocities in the sweep (default 200)
-  --roger-lags LIST     Roger lags (default 0.1,0.3,0.8)
-  --name TEXT           the deck's name
-  -o DECK.yaml          where to write the deck (required)
-)";
+const std::vector<OptionSpec> kOptions = {
+    {"--preset", "NAME", "hodges-pierce (2-DOF, case TS-HP) or flap-3dof (FL-3)"},
+    {"--circulation", "KIND", "exact (Bessel functions) or jones (R.T. Jones' two-lag form)"},
+    {"--flap", "", "3-DOF with a trailing-edge flap"},
+    {"--no-flap", "", "2-DOF"},
+    {"--semichord", "B", "b [m]"},
+    {"--density", "RHO", "air density [kg/m^3], also defines mu"},
+    {"--mu", "MU", "mass ratio m/(pi rho b^2)"},
+    {"--a", "A", "elastic axis aft of mid-chord [semichords]"},
+    {"--c", "C", "flap hinge aft of mid-chord [semichords]"},
+    {"--x-alpha", "X", "CG aft of the elastic axis [semichords]"},
+    {"--r-alpha2", "R2", "pitch radius of gyration^2 [semichords^2]"},
+    {"--x-beta", "X", "flap CG aft of the hinge [semichords]"},
+    {"--r-beta2", "R2", "flap radius of gyration^2 [semichords^2]"},
+    {"--hinge-drive", "",
+     "3-DOF: the flap's hinge spring is anchored to an actuator angle d = \"flap_drive\" (a "
+     "control input, K_sc = -K_beta)"},
+    {"--le-flap", "E", "2-DOF: a prescribed leading-edge flap \"le_flap\" hinged at E"},
+    {"--te-flap", "C", "2-DOF: a prescribed trailing-edge flap \"te_flap\" hinged at C"},
+    {"--gust", "",
+     "a gust column \"wg\" (the gust angle w_g / V at the leading edge, Sears' function), with "
+     "a 1-cosine gust, Dryden turbulence and a CS/FAR 25.341 gradient-length sweep at 0.8 x "
+     "the Pade flutter speed"},
+    {"--omega-h", "W", "uncoupled plunge frequency [rad/s]"},
+    {"--omega-alpha", "W", "uncoupled pitch frequency [rad/s]"},
+    {"--omega-beta", "W", "uncoupled flap frequency [rad/s]"},
+    {"--k", "LIST", "reduced frequencies, comma separated (default 0 .. 3, 18 values)"},
+    {"--v-min", "V",
+     "bottom of the velocity sweep [m/s] (default 1.25 b omega_max / k_max, where every "
+     "mode's k = b omega / V is inside the table, as p-k needs)"},
+    {"--v-max", "V", "top of the velocity sweep [m/s] (default 4 b omega_alpha)"},
+    {"--v-count", "N", "velocities in the sweep (default 200)"},
+    {"--roger-lags", "LIST", "Roger lags (default 0.1,0.3,0.8)"},
+    {"--name", "TEXT", "the deck's name"},
+    {"-o", "DECK.yaml", "where to write the deck (required)"},
+};
 
 const std::vector<double> kDefaultReducedFrequencies = {0,   0.02, 0.05, 0.1, 0.15, 0.2,
                                                         0.3, 0.4,  0.5,  0.6, 0.7,  0.8,
@@ -60,34 +70,13 @@ TypicalSectionParameters Preset(const std::string& name) {
   throw UsageError("--preset expects hodges-pierce or flap-3dof; found '" + name + "'");
 }
 
-std::vector<double> ParseList(const std::string& option, const std::string& text) {
-  std::vector<double> values;
-  std::stringstream in(text);
-  std::string item;
-  while (std::getline(in, item, ',')) {
-    size_t used = 0;
-    double value = 0;
-    try {
-      value = std::stod(item, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used != item.size() || !std::isfinite(value)) {
-      throw UsageError(option + " expects comma-separated numbers; found '" + item + "'");
-    }
-    values.push_back(value);
-  }
-  if (values.empty()) throw UsageError(option + " expects at least one number");
-  return values;
-}
-
-void ApplyOverrides(const ParsedArguments& args, TypicalSectionParameters& p) {
+void ApplyOverrides(const GivenOptions& args, TypicalSectionParameters& p) {
   if (args.has("--flap")) p.with_flap = true;
   if (args.has("--no-flap")) p.with_flap = false;
   if (args.has("--hinge-drive")) p.hinge_drive = true;
   if (args.has("--gust")) p.gust = true;
-  if (args.option("--le-flap")) p.le_flap = true;
-  if (args.option("--te-flap")) p.te_flap = true;
+  if (args.has("--le-flap")) p.le_flap = true;
+  if (args.has("--te-flap")) p.te_flap = true;
   const std::map<std::string, double*> numbers = {
       {"--semichord", &p.semichord},   {"--density", &p.reference_density},
       {"--mu", &p.mass_ratio},         {"--a", &p.a},
@@ -179,53 +168,44 @@ GustSweepSpec GustSweep(const TypicalSectionParameters& p) {
   return sweep;
 }
 
-}  // namespace
+// The velocities of the sweep: --v-min to --v-max, --v-count of them. p-k needs Q at
+// k = b omega / V for every mode: by default the sweep starts where the stiffest uncoupled
+// mode's reduced frequency is inside the table.
+std::vector<double> Velocities(const GivenOptions& args, const TypicalSectionParameters& p,
+                               const std::vector<double>& k) {
+  const double omega_max = std::max({p.omega_h, p.omega_alpha, p.with_flap ? p.omega_beta : 0.0});
+  const double v_min = args.number("--v-min", 1.25 * p.semichord * omega_max / k.back());
+  const double v_max = args.number("--v-max", 4.0 * p.semichord * p.omega_alpha);
+  const double v_count = args.number("--v-count", 200);
+  if (!(v_count >= 2 && v_count == std::floor(v_count))) {
+    throw UsageError("--v-count must be an integer >= 2");
+  }
+  if (!(v_min > 0.0)) throw UsageError("--v-min must be > 0");
+  if (v_min >= v_max) {
+    throw UsageError("--v-max must exceed " + FormatRoundTrip(v_min) + " (the sweep's first speed)");
+  }
+  return LinearSweep(v_min, v_max, static_cast<int>(v_count));
+}
 
-int RunGenerate(const std::vector<std::string>& raw) {
-  if (!raw.empty() && raw[0] == "nastran") return RunGenerateNastran(raw);
-  const ParsedArguments args = ParseArguments(
-      raw,
-      {"--preset", "--circulation", "--semichord", "--density", "--mu", "--a", "--c",
-       "--x-alpha", "--r-alpha2", "--x-beta", "--r-beta2", "--omega-h", "--omega-alpha",
-       "--omega-beta", "--k", "--v-max", "--v-count", "--roger-lags", "--name", "-o",
-       "--le-flap", "--te-flap"},
-      {"--help", "--flap", "--no-flap", "--hinge-drive", "--gust"});
-  if (args.has("--help")) {
-    std::cout << kUsage;
-    return 0;
-  }
-  if (args.positional.size() != 1 || args.positional[0] != "typical-section") {
-    throw UsageError("generate expects the model kind 'typical-section' or 'nastran'\n" +
-                     std::string(kUsage));
-  }
-  const auto deck_path = args.option("-o");
-  if (!deck_path) throw UsageError("generate needs -o DECK.yaml");
+int RunTypicalSection(const GivenOptions& args) {
+  const std::string deck_path = args.option("-o").value_or("");
+  if (deck_path.empty()) throw UsageError("generate typical-section needs -o DECK.yaml");
 
   TypicalSectionParameters p = Preset(args.option("--preset").value_or("hodges-pierce"));
   ApplyOverrides(args, p);
-  const auto k = args.option("--k") ? ParseList("--k", *args.option("--k"))
-                                    : kDefaultReducedFrequencies;
+  const std::vector<double> k = args.numbers("--k").value_or(kDefaultReducedFrequencies);
   AeroelasticPlant plant = MakeTypicalSection(p, k);
   if (const auto name = args.option("--name")) plant.name = *name;
 
   FitSpec roger;
   roger.name = roger.kind = "roger";
-  roger.lags = args.option("--roger-lags") ? ParseList("--roger-lags", *args.option("--roger-lags"))
-                                           : std::vector<double>{0.1, 0.3, 0.8};
+  roger.lags = args.numbers("--roger-lags").value_or(std::vector<double>{0.1, 0.3, 0.8});
   FitSpec pade;
   pade.name = pade.kind = "pade";
 
   FlutterSpec flutter;
   flutter.density = p.reference_density;
-  const double v_max = args.number("--v-max", 4.0 * p.semichord * p.omega_alpha);
-  const int v_count = static_cast<int>(args.number("--v-count", 200));
-  if (v_max <= 0 || v_count < 2) throw UsageError("--v-max must be > 0 and --v-count >= 2");
-  // p-k needs Q at k = b omega / V for every mode: start where the stiffest uncoupled mode's
-  // reduced frequency is inside the table.
-  const double omega_max = std::max({p.omega_h, p.omega_alpha, p.with_flap ? p.omega_beta : 0.0});
-  const double v_min = 1.25 * p.semichord * omega_max / k.back();
-  if (v_min >= v_max) throw UsageError("--v-max must exceed " + std::to_string(v_min));
-  flutter.velocities = LinearSweep(v_min, v_max, v_count);
+  flutter.velocities = Velocities(args, p, k);
 
   Deck deck;
   deck.plant = plant;
@@ -237,11 +217,24 @@ int RunGenerate(const std::vector<std::string>& raw) {
     for (SimulationSpec& gust : GustSimulations(p)) deck.simulations.push_back(std::move(gust));
     deck.gust_sweeps = {GustSweep(p)};
   }
-  const std::filesystem::path stem = std::filesystem::path(*deck_path).stem();
+  const std::filesystem::path stem = std::filesystem::path(deck_path).stem();
   deck.outputs.hdf5 = stem.string() + ".h5";
-  WriteDeck(*deck_path, deck);
-  std::cout << "adam: wrote " << *deck_path << " (" << plant.name << ")\n";
+  WriteDeck(deck_path, deck);
+  std::cout << "adam: wrote " << deck_path << " (" << plant.name << ")\n";
   return 0;
+}
+
+}  // namespace
+
+void AddGenerateCommands(CommandLine& line) {
+  CLI::App* generate = line.Add(nullptr, "generate", "write a model deck (typical-section, nastran)");
+  generate->require_subcommand(1);
+  CLI::App* section = line.Add(generate, "typical-section",
+                               "a Theodorsen typical-section deck (2-DOF or 3-DOF with a flap)");
+  section->footer(kDescription);
+  const auto args = std::make_shared<GivenOptions>(section, kOptions);
+  line.SetAction(section, [args](Verbosity) { return RunTypicalSection(*args); });
+  AddGenerateNastranCommand(line, generate);
 }
 
 }  // namespace adam::cli

@@ -1,11 +1,10 @@
 #pragma once
-#include <string>
-#include <vector>
+#include "tools/cli/command_line.h"
 
 namespace adam::cli {
 
 // adam generate typical-section [options]: writes a deck and its GAF table (see --help);
 // adam generate nastran [options]: a deck over a Nastran run's OP4 and f06 files.
-int RunGenerate(const std::vector<std::string>& args);
+void AddGenerateCommands(CommandLine& line);
 
 }  // namespace adam::cli

@@ -12,66 +12,51 @@
 #include "inputs/matrix_source.h"
 #include "inputs/nastran_f06.h"
 #include "inputs/op4.h"
-#include "tools/cli/arguments.h"
+#include "tools/cli/command_line.h"
 
 namespace adam::cli {
 namespace {
 
 namespace fs = std::filesystem;
 
-constexpr const char* kUsage = R"(usage: adam generate nastran --op4 FILE --f06 FILE --refc C [--mach LIST --k LIST]
-                             --density RHO --v-max V [options] -o DECK.yaml
-
-Writes a deck that reads a Nastran flutter model (SOL 145) from its own files: the structure
+constexpr const char* kDescription = R"(Writes a deck that reads a Nastran flutter model (SOL 145) from its own files: the structure
 from the f06's REAL EIGENVALUES table (generalized masses and stiffnesses, modes named with
 their frequencies), the tables from QHH in the OP4 file (DMAP: OUTPUT4 QHH//-1/11), with
 aerodynamics convention: nastran (k = omega (REFC/2) / V, force q_dyn QHH u) and Q(0) taken
 from the lowest k. It adds one Roger fit per Mach and a flutter analysis with p-k, so that
-`adam run DECK.yaml` prints the flutter table. Numbers are in the model's units (--units).
+`adam run DECK.yaml` prints the flutter table. Numbers are in the model's units (--units).)";
 
-options:
-  --op4 FILE        OP4 file holding QHH once per (Mach, k) pair
-  --f06 FILE        f06 file with the REAL EIGENVALUES table
-  --refc C          REFC of the AERO entry [length]
-  --mach LIST       Mach numbers (the MKAERO1 Mach list), comma separated; without --mach
-  --k LIST          and --k (reduced frequencies), the MKAERO1 entries echoed in the f06
-                    give the pairs (every Mach with every k, entry by entry)
-  --order ORDER     how QHH's matrices follow each other: mach-major (each Mach with all its
-                    k, the default) or k-major (each k with all its Machs); written into the
-                    deck as mach_k, to be edited if a run orders them otherwise
-  --qhh NAME        the matrix name (default QHH)
-  --modes A:B       the modes to take (default all of the f06's table); QHH must hold them,
-                    first; its further coordinates (extra points) become control surfaces
-                    extra_point_1, ... (prescribed inputs, no structural coupling)
-  --units NAME      the deck's units (default in-lbf-s)
-  --density RHO     air density of the flutter analysis [mass/length^3]
-  --v-max V         top of the velocity sweep [length/time]; it starts where every mode's
-                    k = (REFC/2) omega / V is inside the table
-  --v-count N       velocities in the sweep (default 100)
-  --roger-lags LIST Roger lags (default 0.1,0.3,0.8)
-  --name TEXT       the deck's name (default the f06's stem)
-  -o DECK.yaml      where to write the deck (required); the files are referenced relative to it
-)";
+const std::vector<OptionSpec> kOptions = {
+    {"--op4", "FILE", "OP4 file holding QHH once per (Mach, k) pair (required)"},
+    {"--f06", "FILE", "f06 file with the REAL EIGENVALUES table (required)"},
+    {"--refc", "C", "REFC of the AERO entry [length] (required)"},
+    {"--mach", "LIST",
+     "Mach numbers (the MKAERO1 Mach list), comma separated; without --mach and --k, the "
+     "MKAERO1 entries echoed in the f06 give the pairs (every Mach with every k, entry by entry)"},
+    {"--k", "LIST", "reduced frequencies, comma separated (with --mach)"},
+    {"--order", "ORDER",
+     "how QHH's matrices follow each other: mach-major (each Mach with all its k, the default) "
+     "or k-major (each k with all its Machs); written into the deck as mach_k"},
+    {"--qhh", "NAME", "the matrix name (default QHH)"},
+    {"--modes", "A:B",
+     "the modes to take (default all of the f06's table); QHH must hold them, first; its further "
+     "coordinates (extra points) become control surfaces extra_point_1, ... (prescribed inputs, "
+     "no structural coupling)"},
+    {"--units", "NAME", "the deck's units (default in-lbf-s)"},
+    {"--density", "RHO", "air density of the flutter analysis [mass/length^3] (required)"},
+    {"--v-min", "V",
+     "bottom of the velocity sweep [length/time] (default where every mode's k = (REFC/2) "
+     "omega / V is inside the table)"},
+    {"--v-max", "V", "top of the velocity sweep [length/time] (required)"},
+    {"--v-count", "N", "velocities in the sweep (default 100)"},
+    {"--roger-lags", "LIST", "Roger lags (default 0.1,0.3,0.8)"},
+    {"--name", "TEXT", "the deck's name (default the f06's stem)"},
+    {"-o", "DECK.yaml", "where to write the deck (required); the files are referenced relative to it"},
+};
 
-std::vector<double> ParseNumbers(const std::string& option, const std::string& text) {
-  std::vector<double> values;
-  std::stringstream in(text);
-  std::string item;
-  while (std::getline(in, item, ',')) {
-    char* end = nullptr;
-    const double value = std::strtod(item.c_str(), &end);
-    if (item.empty() || *end != '\0' || !std::isfinite(value)) {
-      throw UsageError(option + " expects comma-separated numbers; found '" + item + "'");
-    }
-    values.push_back(value);
-  }
-  if (values.empty()) throw UsageError(option + " expects at least one number");
-  return values;
-}
-
-std::string Required(const ParsedArguments& args, const std::string& option) {
+std::string Required(const GivenOptions& args, const std::string& option) {
   const std::optional<std::string> value = args.option(option);
-  if (!value) throw UsageError("generate nastran needs " + option + "\n" + kUsage);
+  if (!value) throw UsageError("generate nastran needs " + option);
   return *value;
 }
 
@@ -99,11 +84,12 @@ std::vector<std::pair<double, double>> MachKPairs(const std::vector<double>& mac
 }
 
 // From --mach and --k, or else from the f06's MKAERO1 echo.
-std::vector<std::pair<double, double>> ListedPairs(const ParsedArguments& args,
+std::vector<std::pair<double, double>> ListedPairs(const GivenOptions& args,
                                                    const std::string& f06) {
   if (args.has("--mach") || args.has("--k")) {
-    return MachKPairs(ParseNumbers("--mach", Required(args, "--mach")),
-                      ParseNumbers("--k", Required(args, "--k")),
+    Required(args, "--mach");
+    Required(args, "--k");
+    return MachKPairs(*args.numbers("--mach"), *args.numbers("--k"),
                       args.option("--order").value_or("mach-major"));
   }
   if (args.has("--order")) throw UsageError("--order needs --mach and --k");
@@ -145,20 +131,7 @@ std::string RelativeTo(const fs::path& deck, const std::string& file) {
   return fs::relative(fs::absolute(file), folder).generic_string();
 }
 
-}  // namespace
-
-int RunGenerateNastran(const std::vector<std::string>& raw) {
-  const ParsedArguments args = ParseArguments(
-      raw,
-      {"--op4", "--f06", "--refc", "--mach", "--k", "--order", "--qhh", "--modes", "--units",
-       "--density", "--v-max", "--v-count", "--roger-lags", "--name", "-o"},
-      {"--help"});
-  if (args.has("--help")) {
-    std::cout << kUsage;
-    return 0;
-  }
-  if (args.positional.size() != 1) throw UsageError(std::string("generate nastran takes no "
-                                                                "other arguments\n") + kUsage);
+int RunGenerateNastran(const GivenOptions& args) {
   const fs::path deck_path = Required(args, "-o");
   const std::string op4 = Required(args, "--op4"), f06 = Required(args, "--f06");
   const double refc = args.number("--refc", 0.0);
@@ -167,7 +140,7 @@ int RunGenerateNastran(const std::vector<std::string>& raw) {
   const int v_count = static_cast<int>(args.number("--v-count", 100));
   if (refc <= 0.0 || density <= 0.0 || v_max <= 0.0 || v_count < 2) {
     throw UsageError("generate nastran needs --refc, --density and --v-max > 0 and --v-count "
-                     ">= 2\n" + std::string(kUsage));
+                     ">= 2");
   }
   const std::string qhh = args.option("--qhh").value_or("QHH");
   const std::vector<std::pair<double, double>> pairs = ListedPairs(args, f06);
@@ -205,11 +178,12 @@ int RunGenerateNastran(const std::vector<std::string>& raw) {
   // inside the table.
   const double omega_max = modes.back().radians;
   const double k_max = *std::max_element(ks.begin(), ks.end());
-  const double v_min = 1.25 * 0.5 * refc * omega_max / k_max;
+  const double v_min = args.number("--v-min", 1.25 * 0.5 * refc * omega_max / k_max);
+  if (!(v_min > 0.0)) throw UsageError("--v-min must be > 0");
   if (v_min >= v_max) throw UsageError("--v-max must exceed " + FormatRoundTrip(v_min));
 
-  std::vector<double> lags = {0.1, 0.3, 0.8};
-  if (const auto text = args.option("--roger-lags")) lags = ParseNumbers("--roger-lags", *text);
+  const std::vector<double> lags =
+      args.numbers("--roger-lags").value_or(std::vector<double>{0.1, 0.3, 0.8});
   std::ostringstream deck;
   deck << "adam_deck: 1\n"
        << "name: " << args.option("--name").value_or(fs::path(f06).stem().string()) << "\n"
@@ -252,6 +226,16 @@ int RunGenerateNastran(const std::vector<std::string>& raw) {
   std::cout << "adam: wrote " << deck_path.string() << " (" << n << " modes, " << sorted.size()
             << " Mach tables of " << ks.size() << " k)\n";
   return 0;
+}
+
+}  // namespace
+
+void AddGenerateNastranCommand(CommandLine& line, CLI::App* generate) {
+  CLI::App* nastran =
+      line.Add(generate, "nastran", "a deck over a Nastran SOL 145 run's OP4 and f06 files");
+  nastran->footer(kDescription);
+  const auto args = std::make_shared<GivenOptions>(nastran, kOptions);
+  line.SetAction(nastran, [args](Verbosity) { return RunGenerateNastran(*args); });
 }
 
 }  // namespace adam::cli

@@ -7,6 +7,7 @@
 
 #include "inputs/deck.h"
 #include "models/fit_order_search.h"
+#include "tools/cli/console.h"
 
 namespace adam::cli {
 
@@ -16,6 +17,7 @@ struct JobRequest {
   std::string hdf5_path;     // result file; empty: the deck's outputs.hdf5 or <deck stem>.h5
   std::string json_path;     // crossing table as JSON; empty: the deck's outputs.json or none
   std::string command_line;  // provenance
+  Verbosity verbosity = Verbosity::kSummary;  // the console report's length
   // adam verify: > 0 simulates each root-locus crossing at (1 -+ verify_margin) x its speed
   // and compares the time history's mode with the eigenvalue (NumericalError if one disagrees,
   // after the file is written).

@@ -9,7 +9,7 @@
 #include "engine/errors.h"
 #include "inputs/input_error.h"
 #include "outputs/result_file.h"
-#include "tools/cli/arguments.h"
+#include "tools/cli/command_line.h"
 #include "tools/cli/commands.h"
 
 int main(int argc, char** argv) {
@@ -17,7 +17,7 @@ int main(int argc, char** argv) {
   try {
     return adam::cli::Dispatch(args);
   } catch (const adam::cli::UsageError& e) {
-    std::cerr << "adam: " << e.what() << "\n(run 'adam --help' for usage)\n";
+    std::cerr << "adam: " << e.what() << "\n";
     return 2;
   } catch (const adam::InputError& e) {
     std::cerr << "adam: error: " << e.what() << "\n";

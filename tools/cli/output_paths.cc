@@ -5,7 +5,7 @@
 #include <filesystem>
 #include <system_error>
 
-#include "tools/cli/arguments.h"
+#include "tools/cli/usage_error.h"
 
 namespace adam::cli {
 namespace {

@@ -1,0 +1,40 @@
+#pragma once
+// What the CLI prints while it works: how much (--quiet, the default summary, --verbose) and a
+// progress line for long steps, drawn only on a terminal.
+#include <chrono>
+#include <ostream>
+#include <string>
+
+namespace adam::cli {
+
+// How much a command prints on the console (the files are the same whatever it is).
+enum class Verbosity { kQuiet, kSummary, kVerbose };
+
+// "adam: flutter: fit pade, speed 120/200" rewritten in place on stderr while a step runs, and
+// erased when it ends. Silent unless stderr is a terminal, so logs and pipes never see it.
+// Updates are drawn at most every 0.1 s, so a caller may report every item.
+class Progress {
+ public:
+  explicit Progress(bool shown);
+  Progress(const Progress&) = delete;
+  Progress& operator=(const Progress&) = delete;
+  ~Progress();
+  // The step under way (an analysis' name); resets the counts.
+  void Start(const std::string& step);
+  // `done` of `total` items of `what` (a fit's name, "points") within the step.
+  void Update(const std::string& what, long done, long total);
+  // Erases the line.
+  void Clear();
+
+ private:
+  void Draw(const std::string& line);
+  bool shown_;
+  std::string step_;
+  std::size_t drawn_ = 0;  // characters on the line now
+  std::chrono::steady_clock::time_point last_{};
+};
+
+// Whether stderr is a terminal (where a progress line may be drawn).
+bool StderrIsTerminal();
+
+}  // namespace adam::cli
