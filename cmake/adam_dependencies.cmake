@@ -6,6 +6,10 @@ find_package(SUNDIALS 6.4 REQUIRED CONFIG COMPONENTS
 find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(yaml-cpp REQUIRED)
 find_package(Threads REQUIRED)
+# The JSON documents (outputs/, and their tests), the deck hash in them, the command line.
+find_package(nlohmann_json 3.11 REQUIRED CONFIG)
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)
+find_package(CLI11 2.1 REQUIRED CONFIG)
 # LAPACK and BLAS from OpenBLAS, on purpose: Debian's reference (netlib) build, which the
 # system alternatives may point at, is several times slower on the dense eigendecompositions
 # the root locus lives on (tools/bench/bench_eigen.cc). adam links libopenblas itself, so the

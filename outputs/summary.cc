@@ -7,6 +7,9 @@
 #include <iterator>
 #include <sstream>
 
+#include <nlohmann/json.hpp>
+#include <openssl/sha.h>
+
 #include "outputs/output_units.h"
 
 namespace adam {
@@ -32,122 +35,112 @@ std::string Format(const char* format, double value) {
 
 // ---- JSON ----------------------------------------------------------------------------------
 
-std::string JsonString(const std::string& s) {
-  std::string out = "\"";
-  for (const char ch : s) {
-    const unsigned char c = static_cast<unsigned char>(ch);
-    switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\r': out += "\\r"; break;
-      case '\t': out += "\\t"; break;
-      default:
-        if (c < 0x20) {
-          char escaped[8];
-          std::snprintf(escaped, sizeof(escaped), "\\u%04x", c);
-          out += escaped;
-        } else {
-          out += ch;  // UTF-8 passes through unchanged
-        }
-    }
-  }
-  return out + "\"";
+// Keys in the documented order (docs/result.schema.json), not sorted.
+using Json = nlohmann::ordered_json;
+
+// JSON has no NaN or infinity: they are null. Finite doubles are written so that they read
+// back exactly (nlohmann's shortest round-trip form).
+Json Number(double value) { return std::isfinite(value) ? Json(value) : Json(nullptr); }
+
+Json StringOrNull(const std::string& s) { return s.empty() ? Json(nullptr) : Json(s); }
+
+Json CrossingJson(const Crossing& c, const UnitSystem& units) {
+  return {{"kind", KindName(c.kind)},
+          {"method", ToString(c.method)},
+          {"fit", StringOrNull(c.fit_kind)},
+          {"fit_name", StringOrNull(c.fit)},
+          {"speed", Number(c.speed)},
+          {"speed_unit", units.velocity()},
+          {"frequency_hz", Number(FrequencyHz(c))},
+          {"frequency_rad_s", Number(c.frequency_rad_s)},
+          {"reduced_frequency", Number(c.reduced_frequency)},
+          {"mode", c.mode},
+          {"direction", DirectionName(c)},
+          {"eigenvalue_real", Number(c.eigenvalue.real())},
+          {"eigenvalue_imag", Number(c.eigenvalue.imag())}};
 }
 
-std::string JsonStringOrNull(const std::string& s) { return s.empty() ? "null" : JsonString(s); }
-
-// 17 significant digits round-trip every double; JSON has no NaN or infinity.
-std::string JsonNumber(double value) {
-  return std::isfinite(value) ? Format("%.17g", value) : "null";
+Json CrossingsJsonArray(const std::vector<Crossing>& crossings, const UnitSystem& units) {
+  Json array = Json::array();
+  for (const Crossing& c : crossings) array.push_back(CrossingJson(c, units));
+  return array;
 }
 
-std::string JsonBool(bool value) { return value ? "true" : "false"; }
-
-std::string CrossingJson(const Crossing& c, const UnitSystem& units) {
-  std::ostringstream out;
-  out << "{\"kind\": " << JsonString(KindName(c.kind))
-      << ", \"method\": " << JsonString(ToString(c.method))
-      << ", \"fit\": " << JsonStringOrNull(c.fit_kind)
-      << ", \"fit_name\": " << JsonStringOrNull(c.fit)
-      << ", \"speed\": " << JsonNumber(c.speed)
-      << ", \"speed_unit\": " << JsonString(units.velocity())
-      << ", \"frequency_hz\": " << JsonNumber(FrequencyHz(c))
-      << ", \"frequency_rad_s\": " << JsonNumber(c.frequency_rad_s)
-      << ", \"reduced_frequency\": " << JsonNumber(c.reduced_frequency)
-      << ", \"mode\": " << JsonString(c.mode)
-      << ", \"direction\": " << JsonString(DirectionName(c))
-      << ", \"eigenvalue_real\": " << JsonNumber(c.eigenvalue.real())
-      << ", \"eigenvalue_imag\": " << JsonNumber(c.eigenvalue.imag()) << "}";
-  return out.str();
+Json UnitsJson(const UnitSystem& units) {
+  return {{"speed", units.velocity()},
+          {"frequency_hz", FrequencyHzUnit(units)},
+          {"frequency_rad_s", units.rate()},
+          {"eigenvalue", EigenvalueUnit(units)}};
 }
 
-// One crossing per line.
-std::string CrossingsJsonArray(const std::vector<Crossing>& crossings, const UnitSystem& units) {
-  std::string out = "[";
-  for (std::size_t i = 0; i < crossings.size(); ++i) {
-    out += (i == 0 ? "\n  " : ",\n  ") + CrossingJson(crossings[i], units);
-  }
-  return out + (crossings.empty() ? "]" : "\n]");
+Json LoopMarginsJson(const std::string& loop, const LoopMargins& m, bool meets) {
+  return {{"loop", loop},
+          {"upper_gain_margin_db", Number(m.upper_gain_margin_db)},
+          {"upper_frequency_rad_s", Number(m.upper_frequency_rad_s)},
+          {"lower_gain_margin_db", Number(m.lower_gain_margin_db)},
+          {"lower_frequency_rad_s", Number(m.lower_frequency_rad_s)},
+          {"phase_margin_deg", Number(m.phase_margin_deg)},
+          {"phase_frequency_rad_s", Number(m.phase_frequency_rad_s)},
+          {"delay_margin", Number(m.delay_margin_s)},
+          {"meets_requirement", meets}};
 }
 
-// The units object; `more` adds members (", \"name\": value" each).
-std::string UnitsJson(const UnitSystem& units, const std::string& more) {
-  return "{\"speed\": " + JsonString(units.velocity()) +
-         ", \"frequency_hz\": " + JsonString(FrequencyHzUnit(units)) +
-         ", \"frequency_rad_s\": " + JsonString(units.rate()) +
-         ", \"eigenvalue\": " + JsonString(EigenvalueUnit(units)) + more + "}";
+Json DiskJson(const GuaranteedMargins& disk) {
+  return {{"alpha", Number(disk.minimum)},
+          {"frequency_rad_s", Number(disk.frequency_rad_s)},
+          {"gain_margin_lower_db", Number(disk.gain_margin_lower_db)},
+          {"gain_margin_upper_db", Number(disk.gain_margin_upper_db)},
+          {"phase_margin_deg", Number(disk.phase_margin_deg)}};
 }
 
-std::string LoopMarginsJson(const std::string& loop, const LoopMargins& m, bool meets) {
-  std::ostringstream out;
-  out << "{\"loop\": " << JsonString(loop)
-      << ", \"upper_gain_margin_db\": " << JsonNumber(m.upper_gain_margin_db)
-      << ", \"upper_frequency_rad_s\": " << JsonNumber(m.upper_frequency_rad_s)
-      << ", \"lower_gain_margin_db\": " << JsonNumber(m.lower_gain_margin_db)
-      << ", \"lower_frequency_rad_s\": " << JsonNumber(m.lower_frequency_rad_s)
-      << ", \"phase_margin_deg\": " << JsonNumber(m.phase_margin_deg)
-      << ", \"phase_frequency_rad_s\": " << JsonNumber(m.phase_frequency_rad_s)
-      << ", \"delay_margin\": " << JsonNumber(m.delay_margin_s)
-      << ", \"meets_requirement\": " << JsonBool(meets) << "}";
-  return out.str();
-}
-
-std::string DiskJson(const GuaranteedMargins& disk) {
-  std::ostringstream out;
-  out << "{\"alpha\": " << JsonNumber(disk.minimum)
-      << ", \"frequency_rad_s\": " << JsonNumber(disk.frequency_rad_s)
-      << ", \"gain_margin_lower_db\": " << JsonNumber(disk.gain_margin_lower_db)
-      << ", \"gain_margin_upper_db\": " << JsonNumber(disk.gain_margin_upper_db)
-      << ", \"phase_margin_deg\": " << JsonNumber(disk.phase_margin_deg) << "}";
-  return out.str();
-}
-
-std::string MarginsJson(const MarginSurvey& survey) {
-  std::ostringstream out;
-  out << "{\"requirement\": {\"gain_margin_db\": "
-      << JsonNumber(survey.requirement.gain_margin_db)
-      << ", \"phase_margin_deg\": " << JsonNumber(survey.requirement.phase_margin_deg)
-      << "}, \"density\": " << JsonNumber(survey.density) << ", \"loops\": [";
-  for (std::size_t l = 0; l < survey.loops.size(); ++l) {
-    out << (l == 0 ? "" : ", ") << JsonString(survey.loops[l]);
-  }
-  out << "], \"points\": [";
-  for (std::size_t v = 0; v < survey.points.size(); ++v) {
-    const MarginPoint& point = survey.points[v];
-    out << (v == 0 ? "\n  " : ",\n  ") << "{\"velocity\": " << JsonNumber(point.velocity)
-        << ", \"closed_loop_stable\": " << JsonBool(point.closed_loop_stable)
-        << ", \"max_real_eigenvalue\": " << JsonNumber(point.max_real_eigenvalue)
-        << ", \"loops\": [";
+Json MarginsJson(const MarginSurvey& survey) {
+  Json points = Json::array();
+  for (const MarginPoint& point : survey.points) {
+    Json loops = Json::array();
     for (std::size_t l = 0; l < survey.loops.size(); ++l) {
-      out << (l == 0 ? "" : ", ")
-          << LoopMarginsJson(survey.loops[l], point.loops.at(l), point.meets_requirement.at(l));
+      loops.push_back(
+          LoopMarginsJson(survey.loops[l], point.loops.at(l), point.meets_requirement.at(l)));
     }
-    out << "], \"disk\": " << DiskJson(point.multiloop.disk) << "}";
+    points.push_back({{"velocity", Number(point.velocity)},
+                      {"closed_loop_stable", point.closed_loop_stable},
+                      {"max_real_eigenvalue", Number(point.max_real_eigenvalue)},
+                      {"loops", loops},
+                      {"disk", DiskJson(point.multiloop.disk)}});
   }
-  out << (survey.points.empty() ? "]}" : "\n]}");
-  return out.str();
+  return {{"requirement",
+           {{"gain_margin_db", Number(survey.requirement.gain_margin_db)},
+            {"phase_margin_deg", Number(survey.requirement.phase_margin_deg)}}},
+          {"density", Number(survey.density)},
+          {"loops", survey.loops},
+          {"points", points}};
 }
+
+Json JobJson(const JobSummary& job) {
+  Json analyses = Json::array(), findings = Json::array();
+  for (const AnalysisRecord& a : job.analyses) {
+    analyses.push_back({{"name", a.name},
+                        {"status", a.status},
+                        {"message", StringOrNull(a.message)},
+                        {"seconds", Number(a.seconds)},
+                        {"write_seconds", Number(a.write_seconds)}});
+  }
+  for (const JobFinding& f : job.findings) {
+    findings.push_back({{"analysis", f.analysis}, {"message", f.message}, {"failure", f.failure}});
+  }
+  return {{"analyses", analyses}, {"findings", findings}};
+}
+
+// The members every document starts with: its schema version and the deck it is of.
+Json DocumentJson(const JsonDeck* deck) {
+  Json document = {{"schema_version", kResultJsonSchemaVersion}};
+  if (deck) {
+    document["deck"] = {{"name", deck->name}, {"path", deck->path}, {"sha256", deck->sha256}};
+  }
+  return document;
+}
+
+// Two-space indentation; a final newline, as text files have.
+std::string Dump(const Json& document) { return document.dump(2) + "\n"; }
 
 // ---- margin table --------------------------------------------------------------------------
 
@@ -341,26 +334,14 @@ bool JobSummary::failed() const {
                      [](const JobFinding& f) { return f.failure; });
 }
 
-std::string JobSummaryJson(const JobSummary& job) {
-  std::ostringstream out;
-  out << "{\"analyses\": [";
-  for (std::size_t i = 0; i < job.analyses.size(); ++i) {
-    const AnalysisRecord& a = job.analyses[i];
-    out << (i == 0 ? "" : ", ") << "{\"name\": " << JsonString(a.name)
-        << ", \"status\": " << JsonString(a.status)
-        << ", \"message\": " << JsonStringOrNull(a.message)
-        << ", \"seconds\": " << JsonNumber(a.seconds)
-        << ", \"write_seconds\": " << JsonNumber(a.write_seconds) << "}";
-  }
-  out << "],\n  \"findings\": [";
-  for (std::size_t i = 0; i < job.findings.size(); ++i) {
-    const JobFinding& f = job.findings[i];
-    out << (i == 0 ? "" : ", ") << "{\"analysis\": " << JsonString(f.analysis)
-        << ", \"message\": " << JsonString(f.message)
-        << ", \"failure\": " << JsonBool(f.failure) << "}";
-  }
-  out << "]}";
-  return out.str();
+std::string JobSummaryJson(const JobSummary& job) { return JobJson(job).dump(); }
+
+JsonDeck MakeJsonDeck(const std::string& name, const std::string& path, const std::string& text) {
+  unsigned char digest[SHA256_DIGEST_LENGTH];
+  SHA256(reinterpret_cast<const unsigned char*>(text.data()), text.size(), digest);
+  char hex[2 * SHA256_DIGEST_LENGTH + 1];
+  for (int i = 0; i < SHA256_DIGEST_LENGTH; ++i) std::snprintf(hex + 2 * i, 3, "%02x", digest[i]);
+  return {name, path, hex};
 }
 
 std::string FormatTimings(const JobSummary& job) {
@@ -379,12 +360,12 @@ std::string FormatTimings(const JobSummary& job) {
 }
 
 std::string FormatCrossingsJson(const std::vector<Crossing>& crossings, const UnitSystem& units,
-                                const JobSummary* job) {
-  std::ostringstream out;
-  out << "{\"crossings\": " << CrossingsJsonArray(crossings, units);
-  if (job) out << ",\n \"job\": " << JobSummaryJson(*job);
-  out << ",\n \"units\": " << UnitsJson(units, "") << "}\n";
-  return out.str();
+                                const JobSummary* job, const JsonDeck* deck) {
+  Json document = DocumentJson(deck);
+  document["crossings"] = CrossingsJsonArray(crossings, units);
+  if (job) document["job"] = JobJson(*job);
+  document["units"] = UnitsJson(units);
+  return Dump(document);
 }
 
 std::string FormatMarginTable(const MarginSurvey& survey, const UnitSystem& units) {
@@ -549,26 +530,21 @@ std::string FormatStabilityBands(const std::vector<StabilityBandTable>& tables,
 
 namespace {
 
-std::string StabilityBandsJson(const std::vector<StabilityBandTable>& tables) {
-  std::ostringstream out;
-  out << "[";
-  for (std::size_t i = 0; i < tables.size(); ++i) {
-    const StabilityBandTable& t = tables[i];
-    out << (i == 0 ? "" : ",") << "\n  {\"sweep\": " << JsonString(t.sweep)
-        << ", \"multiplier\": " << JsonNumber(t.multiplier) << ", \"fit_name\": "
-        << JsonString(t.fit) << ", \"method\": " << JsonString(ToString(t.method))
-        << ", \"unstable_at_first_speed\": "
-        << (t.unstable_at_start < 0 ? std::string("null") : std::to_string(t.unstable_at_start))
-        << ", \"stable\": [";
-    for (std::size_t b = 0; b < t.bands.size(); ++b) {
-      // The sweep's ends (+-inf) are null: JSON has no infinity.
-      out << (b == 0 ? "" : ", ") << "[" << JsonNumber(t.bands[b].from) << ", "
-          << JsonNumber(t.bands[b].to) << "]";
-    }
-    out << "]}";
+Json StabilityBandsJson(const std::vector<StabilityBandTable>& tables) {
+  Json array = Json::array();
+  for (const StabilityBandTable& t : tables) {
+    Json stable = Json::array();
+    // The sweep's ends (+-inf) are null: JSON has no infinity.
+    for (const SpeedBand& band : t.bands) stable.push_back({Number(band.from), Number(band.to)});
+    array.push_back({{"sweep", t.sweep},
+                     {"multiplier", Number(t.multiplier)},
+                     {"fit_name", t.fit},
+                     {"method", ToString(t.method)},
+                     {"unstable_at_first_speed",
+                      t.unstable_at_start < 0 ? Json(nullptr) : Json(t.unstable_at_start)},
+                     {"stable", stable}});
   }
-  out << "]";
-  return out.str();
+  return array;
 }
 
 }  // namespace
@@ -576,18 +552,20 @@ std::string StabilityBandsJson(const std::vector<StabilityBandTable>& tables) {
 std::string FormatClosedLoopJson(const std::vector<Crossing>& crossings,
                                  const MarginSurvey* margins,
                                  const std::vector<StabilityBandTable>& bands,
-                                 const UnitSystem& units, const JobSummary* job) {
-  std::ostringstream out;
-  out << "{\"closed_loop\": {\"crossings\": " << CrossingsJsonArray(crossings, units)
-      << ",\n \"margins\": " << (margins != nullptr ? MarginsJson(*margins) : "null")
-      << ",\n \"stability_bands\": " << StabilityBandsJson(bands) << "}";
-  if (job) out << ",\n \"job\": " << JobSummaryJson(*job);
-  out << ",\n \"units\": "
-      << UnitsJson(units, ", \"gain\": \"dB\", \"phase\": \"deg\", \"delay\": " +
-                              JsonString(units.time) +
-                              ", \"density\": " + JsonString(units.density()))
-      << "}\n";
-  return out.str();
+                                 const UnitSystem& units, const JobSummary* job,
+                                 const JsonDeck* deck) {
+  Json document = DocumentJson(deck);
+  document["closed_loop"] = {{"crossings", CrossingsJsonArray(crossings, units)},
+                             {"margins", margins ? MarginsJson(*margins) : Json(nullptr)},
+                             {"stability_bands", StabilityBandsJson(bands)}};
+  if (job) document["job"] = JobJson(*job);
+  Json units_json = UnitsJson(units);
+  units_json["gain"] = "dB";
+  units_json["phase"] = "deg";
+  units_json["delay"] = units.time;
+  units_json["density"] = units.density();
+  document["units"] = units_json;
+  return Dump(document);
 }
 
 }  // namespace adam

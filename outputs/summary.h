@@ -69,12 +69,27 @@ std::string JobSummaryJson(const JobSummary& job);
 // One line: each analysis's seconds (computing + writing), and the total.
 std::string FormatTimings(const JobSummary& job);
 
-// {"crossings": [{"kind", "method", "fit" (fit kind or null), "fit_name", "speed",
+// The version of the JSON documents' layout (docs/result.schema.json), written as their
+// "schema_version": raised when a member changes meaning or goes away.
+constexpr int kResultJsonSchemaVersion = 1;
+
+// The deck a JSON document is of: its name, its path as given, and the SHA-256 of its bytes
+// (lower-case hex), so that a table can be matched to the exact deck that made it.
+struct JsonDeck {
+  std::string name;
+  std::string path;
+  std::string sha256;
+};
+JsonDeck MakeJsonDeck(const std::string& name, const std::string& path, const std::string& text);
+
+// {"schema_version": 1, "deck": {"name", "path", "sha256"} (when `deck` is given),
+//  "crossings": [{"kind", "method", "fit" (fit kind or null), "fit_name", "speed",
 //  "speed_unit", "frequency_hz", "frequency_rad_s", "reduced_frequency", "mode", "direction",
-//  "eigenvalue_real", "eigenvalue_imag"}, ...], "units": {...}}; numbers with 17 significant
-// digits, non-finite numbers as null; with "job": JobSummaryJson when `job` is given.
+//  "eigenvalue_real", "eigenvalue_imag"}, ...], "job": JobSummaryJson (when `job` is given),
+//  "units": {...}}, by nlohmann-json: numbers in their shortest exact (round-trip) form,
+// non-finite numbers as null.
 std::string FormatCrossingsJson(const std::vector<Crossing>& crossings, const UnitSystem& units,
-                                const JobSummary* job = nullptr);
+                                const JobSummary* job = nullptr, const JsonDeck* deck = nullptr);
 
 // One line per velocity and loop: speed, the closed loop's stability, GM+ and GM- (dB at
 // rad/time), PM (deg at rad/time), delay margin, and PASS or FAIL against the survey's
@@ -129,7 +144,7 @@ std::string FormatStabilityBands(const std::vector<StabilityBandTable>& tables,
 // "stable 157.9000 .. 250.3000"; "(start)" and "(end)" are the sweep's ends.
 std::string FormatGainSweepTable(const GainSweep& sweep, const UnitSystem& units);
 
-// {"closed_loop": {"crossings": [objects as in FormatCrossingsJson], "margins": null or
+// {"schema_version", "deck" as FormatCrossingsJson writes them, "closed_loop": {"crossings": [objects as in FormatCrossingsJson], "margins": null or
 //  {"requirement": {"gain_margin_db", "phase_margin_deg"}, "density", "loops": [names],
 //   "points": [{"velocity", "closed_loop_stable", "max_real_eigenvalue",
 //               "loops": [{"loop", "upper_gain_margin_db", "upper_frequency_rad_s",
@@ -142,6 +157,7 @@ std::string FormatGainSweepTable(const GainSweep& sweep, const UnitSystem& units
 std::string FormatClosedLoopJson(const std::vector<Crossing>& crossings,
                                  const MarginSurvey* margins,
                                  const std::vector<StabilityBandTable>& bands,
-                                 const UnitSystem& units, const JobSummary* job = nullptr);
+                                 const UnitSystem& units, const JobSummary* job = nullptr,
+                                 const JsonDeck* deck = nullptr);
 
 }  // namespace adam

@@ -15,7 +15,7 @@ adam_layer_tests(engine adam_engine)
 adam_layer_tests(models adam_models)
 # The inputs tests write OP4 files with the writer of outputs/ to read them back.
 adam_layer_tests(inputs adam_inputs adam_outputs hdf5::hdf5)
-adam_layer_tests(outputs adam_outputs hdf5::hdf5)
+adam_layer_tests(outputs adam_outputs hdf5::hdf5 nlohmann_json::nlohmann_json)
 adam_layer_tests(tools adam_cli hdf5::hdf5)
 
 # The result file read back with h5py and the JSON table with Python's json module, as users
@@ -49,13 +49,24 @@ set_tests_properties(outputs_read_h5 outputs_plot_results PROPERTIES
 # A doublet and a chirp of the shipped closed-loop model, written by the job and read back with
 # h5py (tests/outputs/read_pilot_responses.py checks the doublet against superposed steps).
 set(ADAM_FSS_H5 ${CMAKE_CURRENT_BINARY_DIR}/flap_3dof_fss_pilot.h5)
+set(ADAM_FSS_JSON ${CMAKE_CURRENT_BINARY_DIR}/flap_3dof_fss_pilot.json)
 add_test(NAME tools_run_flap_3dof_fss
          COMMAND adam run ${PROJECT_SOURCE_DIR}/models/flap_3dof_fss/flap_3dof_fss.yaml
-                 -o ${ADAM_FSS_H5})
+                 -o ${ADAM_FSS_H5} --json ${ADAM_FSS_JSON})
 add_test(NAME outputs_read_pilot_responses COMMAND ${ADAM_H5PY_PYTHON}
          ${CMAKE_CURRENT_SOURCE_DIR}/outputs/read_pilot_responses.py ${ADAM_FSS_H5})
 set_tests_properties(tools_run_flap_3dof_fss PROPERTIES FIXTURES_SETUP flap_3dof_fss_run)
 set_tests_properties(outputs_read_pilot_responses PROPERTIES FIXTURES_REQUIRED flap_3dof_fss_run)
+# The shipped closed-loop model's two JSON documents (with its deck and job) and the sample
+# ones (infinite margins as null) against docs/result.schema.json, by Debian's
+# python3-jsonschema under the system interpreter.
+add_test(NAME outputs_json_schema COMMAND /usr/bin/python3
+         ${CMAKE_CURRENT_SOURCE_DIR}/outputs/validate_json.py
+         ${PROJECT_SOURCE_DIR}/docs/result.schema.json ${ADAM_FSS_JSON}
+         ${CMAKE_CURRENT_BINARY_DIR}/flap_3dof_fss_pilot.closed_loop.json ${ADAM_SAMPLE_JSON}
+         ${ADAM_SAMPLE_JSON}.closed_loop.json)
+set_tests_properties(outputs_json_schema PROPERTIES FIXTURES_REQUIRED
+                     "flap_3dof_fss_run;outputs_sample")
 
 # The shipped gust model's turbulence, gust sweep and 1-cosine gust, the closed-loop model's
 # sensor noise and gusts, and the digital model's gust sweep, read back with h5py (tests/outputs/read_gust_responses.py checks them

@@ -4,7 +4,6 @@ file(GLOB ADAM_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.c
      ${CMAKE_CURRENT_SOURCE_DIR}/cli/analyses/*.cc)
 list(REMOVE_ITEM ADAM_CLI_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/cli/main.cc)
 add_library(adam_cli ${ADAM_CLI_SOURCES})
-find_package(CLI11 2.1 REQUIRED CONFIG)
 target_link_libraries(adam_cli PUBLIC adam_inputs adam_outputs CLI11::CLI11)
 # `adam --version` names the commit too when built from a git checkout (as of configure time;
 # empty otherwise). Only command_line.cc sees it, so a new commit recompiles one file.

@@ -11,7 +11,7 @@ cd "$(dirname "$0")/.."
 packages=(build-essential cmake pkg-config libeigen3-dev libsundials-dev libsuitesparse-dev
           libhdf5-dev libyaml-cpp-dev libgtest-dev libopenblas-dev python3 python3-h5py
           python3-numpy python3-matplotlib hdf5-tools libcli11-dev nlohmann-json3-dev libmatio-dev
-          python3-jsonschema)
+          libssl-dev python3-jsonschema)
 # Only the fuzz target needs clang; libclang-rt-14-dev (the fuzzer and sanitizer runtimes) is
 # merely recommended by clang's packages, so it is named.
 fuzz_packages=(clang libclang-rt-14-dev)

@@ -8,40 +8,19 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include "tests/outputs/sample_results.h"
 
 namespace adam {
 namespace {
 
-// The object lines of the JSON array, one crossing per line as FormatCrossingsJson writes them.
-std::vector<std::string> CrossingLines(const std::string& json) {
-  std::vector<std::string> lines;
-  const std::regex object(R"(\{"kind"[^}]*\})");
-  for (auto it = std::sregex_iterator(json.begin(), json.end(), object);
-       it != std::sregex_iterator(); ++it) {
-    lines.push_back(it->str());
-  }
-  return lines;
-}
+using Json = nlohmann::ordered_json;  // keys in the order written
 
-std::vector<std::string> Keys(const std::string& object) {
+std::vector<std::string> Keys(const Json& object) {
   std::vector<std::string> keys;
-  const std::regex key(R"re("([a-z_]+)": )re");
-  for (auto it = std::sregex_iterator(object.begin(), object.end(), key);
-       it != std::sregex_iterator(); ++it) {
-    keys.push_back((*it)[1]);
-  }
+  for (const auto& item : object.items()) keys.push_back(item.key());
   return keys;
-}
-
-// The raw text after "key": up to the next comma or brace.
-std::string RawValue(const std::string& object, const std::string& key) {
-  const std::string marker = "\"" + key + "\": ";
-  const std::size_t start = object.find(marker);
-  if (start == std::string::npos) return "<missing>";
-  const std::size_t begin = start + marker.size();
-  return object.substr(begin, object.find_first_of(",}", begin) - begin);
 }
 
 TEST(CompareMethods, PairsEachRootLocusCrossingWithNearestPkOfSameKind) {
@@ -102,41 +81,39 @@ TEST(FormatFitSummary, ReportsWorstErrorAndItsElementCountingFromOne) {
 
 TEST(FormatCrossingsJson, HasExactlyTheDocumentedKeysPerCrossing) {
   const std::vector<Crossing> crossings = sample::MakeCrossings();
-  const std::string dut = FormatCrossingsJson(crossings, UnitSystem{});
-  EXPECT_EQ(dut.rfind("{\"crossings\": [", 0), 0u) << dut;
-  const std::vector<std::string> objects = CrossingLines(dut);
+  const Json dut = Json::parse(FormatCrossingsJson(crossings, UnitSystem{}));
+  EXPECT_EQ(Keys(dut), (std::vector<std::string>{"schema_version", "crossings", "units"}));
+  EXPECT_EQ(dut["schema_version"], kResultJsonSchemaVersion);
+  const Json& objects = dut["crossings"];
   ASSERT_EQ(objects.size(), crossings.size()) << dut;
   const std::vector<std::string> expected_keys = {
       "kind",           "method",          "fit",    "fit_name",
       "speed",          "speed_unit",      "frequency_hz",
       "frequency_rad_s", "reduced_frequency", "mode", "direction",
       "eigenvalue_real", "eigenvalue_imag"};
-  for (const std::string& object : objects) EXPECT_EQ(Keys(object), expected_keys) << object;
+  for (const Json& object : objects) EXPECT_EQ(Keys(object), expected_keys) << object;
 
-  EXPECT_EQ(RawValue(objects[0], "kind"), "\"flutter\"");
-  EXPECT_EQ(RawValue(objects[0], "method"), "\"root-locus\"");
-  EXPECT_EQ(RawValue(objects[0], "fit"), "\"roger\"");
-  EXPECT_EQ(RawValue(objects[0], "fit_name"), "\"roger\"");
-  EXPECT_EQ(RawValue(objects[0], "speed_unit"), "\"m/s\"");
-  EXPECT_EQ(RawValue(objects[1], "kind"), "\"divergence\"");
-  EXPECT_EQ(RawValue(objects[2], "method"), "\"p-k\"");
-  EXPECT_EQ(RawValue(objects[2], "fit"), "null");
-  EXPECT_EQ(RawValue(objects[2], "fit_name"), "null");
-  EXPECT_EQ(RawValue(objects[3], "direction"), "\"stabilizing\"");
-  EXPECT_EQ(RawValue(objects[3], "mode"), "\"h/b\"");
+  EXPECT_EQ(objects[0]["kind"], "flutter");
+  EXPECT_EQ(objects[0]["method"], "root-locus");
+  EXPECT_EQ(objects[0]["fit"], "roger");
+  EXPECT_EQ(objects[0]["fit_name"], "roger");
+  EXPECT_EQ(objects[0]["speed_unit"], "m/s");
+  EXPECT_EQ(objects[1]["kind"], "divergence");
+  EXPECT_EQ(objects[2]["method"], "p-k");
+  EXPECT_TRUE(objects[2]["fit"].is_null());
+  EXPECT_TRUE(objects[2]["fit_name"].is_null());
+  EXPECT_EQ(objects[3]["direction"], "stabilizing");
+  EXPECT_EQ(objects[3]["mode"], "h/b");
 }
 
 TEST(FormatCrossingsJson, NumbersRoundTripExactly) {
   const std::vector<Crossing> crossings = sample::MakeCrossings();
-  const std::vector<std::string> objects =
-      CrossingLines(FormatCrossingsJson(crossings, UnitSystem{}));
+  const Json objects = Json::parse(FormatCrossingsJson(crossings, UnitSystem{}))["crossings"];
   ASSERT_EQ(objects.size(), crossings.size());
   for (std::size_t i = 0; i < crossings.size(); ++i) {
-    EXPECT_EQ(std::strtod(RawValue(objects[i], "speed").c_str(), nullptr), crossings[i].speed);
-    EXPECT_EQ(std::strtod(RawValue(objects[i], "frequency_rad_s").c_str(), nullptr),
-              crossings[i].frequency_rad_s);
-    EXPECT_EQ(std::strtod(RawValue(objects[i], "reduced_frequency").c_str(), nullptr),
-              crossings[i].reduced_frequency);
+    EXPECT_EQ(objects[i]["speed"].get<double>(), crossings[i].speed);
+    EXPECT_EQ(objects[i]["frequency_rad_s"].get<double>(), crossings[i].frequency_rad_s);
+    EXPECT_EQ(objects[i]["reduced_frequency"].get<double>(), crossings[i].reduced_frequency);
   }
 }
 
@@ -144,14 +121,29 @@ TEST(FormatCrossingsJson, EscapesStringsAndWritesNonFiniteAsNull) {
   std::vector<Crossing> crossings = {sample::MakeCrossings()[0]};
   crossings[0].mode = "tab \"1\"\\\n";
   crossings[0].speed = std::numeric_limits<double>::infinity();
-  const std::string dut = FormatCrossingsJson(crossings, UnitSystem{});
-  EXPECT_NE(dut.find(R"("mode": "tab \"1\"\\\n")"), std::string::npos) << dut;
-  EXPECT_NE(dut.find(R"("speed": null)"), std::string::npos) << dut;
+  const std::string text = FormatCrossingsJson(crossings, UnitSystem{});
+  EXPECT_NE(text.find(R"("mode": "tab \"1\"\\\n")"), std::string::npos) << text;
+  const Json dut = Json::parse(text)["crossings"][0];
+  EXPECT_EQ(dut["mode"], crossings[0].mode);
+  EXPECT_TRUE(dut["speed"].is_null());
 }
 
 TEST(FormatCrossingsJson, EmptyTableIsAnEmptyArray) {
-  const std::string dut = FormatCrossingsJson({}, UnitSystem{});
-  EXPECT_EQ(dut.rfind("{\"crossings\": [],", 0), 0u) << dut;
+  const Json dut = Json::parse(FormatCrossingsJson({}, UnitSystem{}));
+  EXPECT_TRUE(dut["crossings"].is_array());
+  EXPECT_TRUE(dut["crossings"].empty());
+}
+
+// The deck member: the SHA-256 of FIPS 180-2's first test message "abc", whose digest the
+// standard gives.
+TEST(FormatCrossingsJson, NamesTheDeckWithTheSha256OfItsBytes) {
+  const JsonDeck deck = MakeJsonDeck("TS-HP", "models/hp.yaml", "abc");
+  const Json dut = Json::parse(FormatCrossingsJson({}, UnitSystem{}, nullptr, &deck));
+  EXPECT_EQ(Keys(dut), (std::vector<std::string>{"schema_version", "deck", "crossings", "units"}));
+  EXPECT_EQ(dut["deck"]["name"], "TS-HP");
+  EXPECT_EQ(dut["deck"]["path"], "models/hp.yaml");
+  EXPECT_EQ(dut["deck"]["sha256"],
+            "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
 }
 
 // ---- closed loop ---------------------------------------------------------------------------
@@ -305,36 +297,41 @@ TEST(FormatGainSweepTable, ListsCrossingsPerMultiplierAndTheStableBands) {
 TEST(FormatClosedLoopJson, HoldsTheCrossingObjectsAndTheMargins) {
   const std::vector<Crossing> crossings = sample::MakeGainSweep().crossings[1];
   const MarginSurvey survey = sample::MakeMarginSurvey();
-  const std::string dut = FormatClosedLoopJson(crossings, &survey, {}, UnitSystem{});
-  EXPECT_EQ(dut.rfind("{\"closed_loop\": {\"crossings\": [", 0), 0u) << dut;
-  EXPECT_EQ(CrossingLines(dut), CrossingLines(FormatCrossingsJson(crossings, UnitSystem{})));
-  EXPECT_NE(dut.find("\"requirement\": {\"gain_margin_db\": 6, \"phase_margin_deg\": 45}"),
-            std::string::npos)
-      << dut;
-  EXPECT_NE(dut.find("{\"velocity\": 250, \"closed_loop_stable\": false, "
-                     "\"max_real_eigenvalue\": 0.12, \"loops\": [{\"loop\": \"ail\""),
-            std::string::npos)
-      << dut;
+  const Json dut = Json::parse(FormatClosedLoopJson(crossings, &survey, {}, UnitSystem{}));
+  EXPECT_EQ(Keys(dut), (std::vector<std::string>{"schema_version", "closed_loop", "units"}));
+  EXPECT_EQ(dut["closed_loop"]["crossings"],
+            Json::parse(FormatCrossingsJson(crossings, UnitSystem{}))["crossings"]);
+  const Json& margins = dut["closed_loop"]["margins"];
+  EXPECT_EQ(margins["requirement"], Json::parse(R"({"gain_margin_db": 6, "phase_margin_deg": 45})"));
+  const Json* at_250 = nullptr;
+  for (const Json& point : margins["points"]) {
+    if (point["velocity"] == 250) at_250 = &point;
+  }
+  ASSERT_NE(at_250, nullptr) << margins;
+  EXPECT_EQ((*at_250)["closed_loop_stable"], false);
+  EXPECT_EQ((*at_250)["max_real_eigenvalue"], 0.12);
+  EXPECT_EQ((*at_250)["loops"][0]["loop"], "ail");
   // tef: no lower gain margin, no gain crossover: infinite margins and NaN frequencies are null.
-  EXPECT_NE(dut.find("{\"loop\": \"tef\", \"upper_gain_margin_db\": 9, \"upper_frequency_rad_s\": "
-                     "40, \"lower_gain_margin_db\": null, \"lower_frequency_rad_s\": null, "
-                     "\"phase_margin_deg\": null, \"phase_frequency_rad_s\": null, "
-                     "\"delay_margin\": null, \"meets_requirement\": true}"),
-            std::string::npos)
-      << dut;
-  EXPECT_NE(dut.find("\"disk\": {\"alpha\": 0.5, \"frequency_rad_s\": 12"), std::string::npos)
-      << dut;
-  EXPECT_NE(dut.find("\"gain\": \"dB\", \"phase\": \"deg\", \"delay\": \"s\""), std::string::npos)
-      << dut;
+  const Json tef = Json::parse(
+      R"({"loop": "tef", "upper_gain_margin_db": 9, "upper_frequency_rad_s": 40,
+          "lower_gain_margin_db": null, "lower_frequency_rad_s": null, "phase_margin_deg": null,
+          "phase_frequency_rad_s": null, "delay_margin": null, "meets_requirement": true})");
+  bool found_tef = false;
+  for (const Json& point : margins["points"]) {
+    for (const Json& loop : point["loops"]) found_tef = found_tef || loop == tef;
+  }
+  EXPECT_TRUE(found_tef) << margins;
+  EXPECT_EQ(margins["points"][2]["disk"]["alpha"], 0.5) << margins;  // at 200 m/s
+  EXPECT_EQ(margins["points"][2]["disk"]["frequency_rad_s"], 12) << margins;
+  EXPECT_EQ(dut["units"]["gain"], "dB");
+  EXPECT_EQ(dut["units"]["phase"], "deg");
+  EXPECT_EQ(dut["units"]["delay"], "s");
 }
 
 TEST(FormatClosedLoopJson, MarginsAreNullWithoutASurvey) {
-  const std::string dut = FormatClosedLoopJson({}, nullptr, {}, UnitSystem{});
-  EXPECT_EQ(dut.rfind("{\"closed_loop\": {\"crossings\": [],\n \"margins\": null,\n "
-                      "\"stability_bands\": []},",
-                      0),
-            0u)
-      << dut;
+  const Json dut = Json::parse(FormatClosedLoopJson({}, nullptr, {}, UnitSystem{}));
+  EXPECT_EQ(dut["closed_loop"],
+            Json::parse(R"({"crossings": [], "margins": null, "stability_bands": []})"));
 }
 
 // Bands per fit and method: the roger crossings of the pitch-rate band (stabilizing at 157.9,
@@ -368,12 +365,11 @@ TEST(FormatClosedLoopJson, HoldsTheStabilityBandsWithTheSweepsEndsAsNull) {
   const std::vector<StabilityBandTable> bands = {
       {"gain_sweep fcs.k", 2.0, "roger", CrossingMethod::kZPlane, 0,
        {{-std::numeric_limits<double>::infinity(), 306.5}}}};
-  const std::string dut = FormatClosedLoopJson({}, nullptr, bands, UnitSystem{});
-  EXPECT_NE(dut.find("{\"sweep\": \"gain_sweep fcs.k\", \"multiplier\": 2, \"fit_name\": "
-                     "\"roger\", \"method\": \"z-plane\", \"unstable_at_first_speed\": 0, "
-                     "\"stable\": [[null, 306.5]]}"),
-            std::string::npos)
-      << dut;
+  const Json dut = Json::parse(FormatClosedLoopJson({}, nullptr, bands, UnitSystem{}));
+  EXPECT_EQ(dut["closed_loop"]["stability_bands"],
+            Json::parse(R"([{"sweep": "gain_sweep fcs.k", "multiplier": 2, "fit_name": "roger",
+                             "method": "z-plane", "unstable_at_first_speed": 0,
+                             "stable": [[null, 306.5]]}])"));
   EXPECT_NE(FormatStabilityBands(bands, UnitSystem{}).find("(start) .. 306.5000"),
             std::string::npos);
 }
@@ -384,20 +380,19 @@ TEST(JobSummary, FailsOnAFailedAnalysisOrAFailureFindingNotOnAVerdict) {
   job.analyses = {{"fits", "done", "", 0.5, 0.25}, {"flutter", "done", "", 1.0, 0.0}};
   job.findings = {{"flutter", "fit roger is unstable already at the first speed", false}};
   EXPECT_FALSE(job.failed());
-  EXPECT_NE(FormatCrossingsJson({}, UnitSystem{}, &job)
-                .find("\"job\": {\"analyses\": [{\"name\": \"fits\", \"status\": \"done\", "
-                      "\"message\": null, \"seconds\": 0.5, \"write_seconds\": 0.25}"),
-            std::string::npos);
+  EXPECT_EQ(Json::parse(FormatCrossingsJson({}, UnitSystem{}, &job))["job"]["analyses"][0],
+            Json::parse(R"({"name": "fits", "status": "done", "message": null, "seconds": 0.5,
+                            "write_seconds": 0.25})"));
   EXPECT_NE(FormatTimings(job).find("total 1.75"), std::string::npos) << FormatTimings(job);
   job.findings.push_back({"simulations/above", "CVODE failed", true});
   EXPECT_TRUE(job.failed());
   job.findings.pop_back();
   job.analyses.push_back({"simulations", "skipped", "needs flutter, which did not complete", 0, 0});
   EXPECT_TRUE(job.failed());
-  EXPECT_NE(JobSummaryJson(job).find("{\"analysis\": \"flutter\", \"message\": \"fit roger is "
-                                     "unstable already at the first speed\", \"failure\": false}"),
-            std::string::npos)
-      << JobSummaryJson(job);
+  EXPECT_EQ(Json::parse(JobSummaryJson(job))["findings"][0],
+            Json({{"analysis", "flutter"},
+                  {"message", "fit roger is unstable already at the first speed"},
+                  {"failure", false}}));
 }
 
 // A band whose lower edge p-k did not find (its iterate left the table): the stabilizing

@@ -19,6 +19,7 @@
 #include <hdf5.h>
 
 #include "inputs/deck.h"
+#include "tools/cli/console.h"
 #include "tools/cli/job_steps.h"
 #include "models/fitting.h"
 #include "models/velocity_root_locus.h"
@@ -173,12 +174,30 @@ TEST_F(CliTest, RunWritesResultFileAndJsonTable) {
   ASSERT_EQ(RunAdam("generate typical-section --preset hodges-pierce --v-count 60 -o hp.yaml", dir_)
                 .exit_code,
             0);
-  const CommandResult run = RunAdam("run hp.yaml -o result.h5 --json table.json", dir_);
+  const CommandResult run = RunAdam("run hp.yaml -o result.h5 --json table.json --verbose", dir_);
   ASSERT_EQ(run.exit_code, 0) << run.output;
   EXPECT_TRUE(fs::exists(dir_ / "result.h5"));
   EXPECT_NE(run.output.find("flutter"), std::string::npos);
   EXPECT_NE(run.output.find("grows"), std::string::npos);   // the 1.05 V_f time history
   EXPECT_NE(run.output.find("decays"), std::string::npos);  // the 0.95 V_f time history
+  EXPECT_NE(run.output.find("timings [s]"), std::string::npos);
+  // The default is the summary: the same crossing table, the simulations counted, no details;
+  // --quiet prints nothing of a run that passes. Neither draws a progress line off a terminal.
+  const CommandResult summary = RunAdam("run hp.yaml -o result.h5 --json table.json", dir_);
+  ASSERT_EQ(summary.exit_code, 0) << summary.output;
+  const std::size_t table = run.output.find("kind       fit");
+  ASSERT_NE(table, std::string::npos) << run.output;
+  const std::string crossings = run.output.substr(table, run.output.find("\n\n", table) - table);
+  EXPECT_NE(summary.output.find(crossings), std::string::npos) << summary.output;
+  EXPECT_NE(summary.output.find("simulations: 2 time histories"), std::string::npos)
+      << summary.output;
+  EXPECT_EQ(summary.output.find("grows"), std::string::npos) << summary.output;
+  EXPECT_EQ(summary.output.find("timings"), std::string::npos) << summary.output;
+  EXPECT_NE(summary.output.find("--verbose"), std::string::npos) << summary.output;
+  EXPECT_EQ(summary.output.find('\r'), std::string::npos);
+  const CommandResult quiet = RunAdam("--quiet run hp.yaml -o result.h5 --json table.json", dir_);
+  EXPECT_EQ(quiet.exit_code, 0);
+  EXPECT_EQ(quiet.output, "");
   std::ifstream json(dir_ / "table.json");
   std::stringstream text;
   text << json.rdbuf();
@@ -194,7 +213,8 @@ TEST_F(CliTest, RunWritesResultFileAndJsonTable) {
 TEST_F(CliTest, ShippedFlutterSuppressionModelRunsTheClosedLoopAnalyses) {
   const std::string deck =
       std::string(ADAM_SOURCE_DIR) + "/models/flap_3dof_fss/flap_3dof_fss.yaml";
-  const CommandResult run = RunAdam("run '" + deck + "' -o result.h5 --json table.json", dir_);
+  const CommandResult run =
+      RunAdam("run '" + deck + "' -o result.h5 --json table.json --verbose", dir_);
   ASSERT_EQ(run.exit_code, 0) << run.output;
   for (const char* text : {"closed loop (flight control system closed)", "flutter over the gain",
                            "gain root locus", "MIL-F-9490D", "PASS", "decays", "grows"}) {
@@ -238,7 +258,8 @@ double NumberAfter(const std::string& text, const std::string& anchor, const std
 TEST_F(CliTest, ShippedDigitalModelConfirmsItsZPlaneFlutterByHybridTimeHistory) {
   const std::string deck =
       std::string(ADAM_SOURCE_DIR) + "/models/flap_3dof_digital/flap_3dof_digital.yaml";
-  const CommandResult run = RunAdam("run '" + deck + "' -o result.h5 --json table.json", dir_);
+  const CommandResult run =
+      RunAdam("run '" + deck + "' -o result.h5 --json table.json --verbose", dir_);
   ASSERT_EQ(run.exit_code, 0) << run.output;
   const std::string& out = run.output;
   EXPECT_NE(out.find("z-plane root locus over the frame T = 0.01 s"), std::string::npos) << out;
@@ -433,6 +454,35 @@ TEST(NthFlutter, CountsTheFitsDestabilizingEigenvalueFlutterCrossingsInOrderOfSp
   EXPECT_EQ(cli::NthFlutter(crossings, "roger", 3), nullptr);
 }
 
+// The progress line: drawn in place on a terminal, erased at the end.
+TEST(Progress, DrawsInPlaceAndErasesWhatItDrew) {
+  std::ostringstream terminal;
+  {
+    cli::Progress progress(&terminal);
+    progress.Start("simulations");
+    progress.Update("pilot_step", 12, 12);  // the last item is drawn whatever the rate limit
+  }
+  const std::string text = terminal.str();
+  const std::string start = "\radam: simulations ...";
+  const std::string item = "\radam: simulations: pilot_step 12/12";
+  ASSERT_EQ(text.rfind(start, 0), 0u) << text;
+  const std::size_t at = text.find(item);
+  ASSERT_NE(at, std::string::npos) << text;
+  // The destructor blanks the longer line and returns the cursor: "\r" + spaces + "\r".
+  const std::string erase = "\r" + std::string(item.size() - 1, ' ') + "\r";
+  EXPECT_EQ(text.substr(text.size() - erase.size()), erase) << text;
+}
+
+TEST(Progress, UpdatesWithinATenthOfASecondAreNotRedrawn) {
+  std::ostringstream terminal;
+  cli::Progress progress(&terminal);
+  progress.Start("flutter");
+  progress.Update("fit", 0, 3);
+  progress.Update("fit", 1, 3);  // immediately after: skipped
+  EXPECT_NE(terminal.str().find("fit 0/3"), std::string::npos) << terminal.str();
+  EXPECT_EQ(terminal.str().find("fit 1/3"), std::string::npos) << terminal.str();
+}
+
 // The docs' full example is a deck that runs: taken from docs/input-format.md as it is.
 TEST_F(CliTest, TheDocumentedFullExampleRuns) {
   const std::string docs = ReadText(fs::path(ADAM_SOURCE_DIR) / "docs" / "input-format.md");
@@ -463,7 +513,7 @@ TEST_F(CliTest, UnresolvableTimeHistoriesAreUndetermined) {
       text.replace(at, from.size(), to);
     }
     std::ofstream(dir_ / "variant.yaml") << text;
-    return RunAdam("run variant.yaml -o variant.h5", dir_);
+    return RunAdam("run variant.yaml -o variant.h5 --verbose", dir_);
   };
   const CommandResult coarse =
       run_with("      duration: 0.942477796076938\n      output_step: 0.00031415926535897936",

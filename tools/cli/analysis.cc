@@ -52,12 +52,12 @@ AnalysedLoops JobState::Loops() const {
 
 void JobContext::Find(const std::string& analysis, const std::string& message) {
   findings.push_back({analysis, message, false});
-  out << "adam: " << analysis << ": " << message << "\n";
+  alerts << "adam: " << analysis << ": " << message << "\n";
 }
 
 void JobContext::Fail(const std::string& analysis, const std::string& message) {
   findings.push_back({analysis, message, true});
-  out << "adam: " << analysis << " failed: " << message << "\n";
+  alerts << "adam: " << analysis << " failed: " << message << "\n";
 }
 
 }  // namespace adam::cli

@@ -76,7 +76,10 @@ struct JobContext {
   const Deck& deck;
   const JobRequest& request;
   ResultFile& file;
-  std::ostream& out;
+  std::ostream& out;      // the summary: crossing tables and verdicts (nothing with --quiet)
+  std::ostream& details;  // the long tables (only with --verbose)
+  std::ostream& alerts;   // errors, warnings and failing verdicts, whatever the verbosity
+  Progress& progress;
   JobState state;
   std::vector<JobFinding> findings;
 
@@ -106,11 +109,13 @@ class Analysis {
 
 // Runs `run` on each item of an analysis that fails item by item (simulations, gust sweeps): an
 // item that fails is a failure "<analysis>/<name>" and the others go on, the file flushed after
-// each; only a result file that cannot be written stops them all.
+// each; only a result file that cannot be written stops them all. The progress line counts them.
 template <typename Item, typename NameOf, typename Run>
 void RunEachItem(JobContext& job, AnalysisKind kind, const std::vector<Item>& items,
                  NameOf name_of, Run run) {
-  for (const Item& item : items) {
+  for (std::size_t i = 0; i < items.size(); ++i) {
+    const Item& item = items[i];
+    job.progress.Update(name_of(item), static_cast<long>(i), static_cast<long>(items.size()));
     try {
       run(item);
       job.file.Checkpoint();

@@ -2,13 +2,14 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <iostream>
 
 namespace adam::cli {
 
-bool StderrIsTerminal() { return isatty(STDERR_FILENO) == 1; }
+std::ostream* StderrTerminal() { return isatty(STDERR_FILENO) == 1 ? &std::cerr : nullptr; }
 
-Progress::Progress(bool shown) : shown_(shown) {}
+Progress::Progress(std::ostream* terminal) : terminal_(terminal) {}
 
 Progress::~Progress() { Clear(); }
 
@@ -19,7 +20,7 @@ void Progress::Start(const std::string& step) {
 }
 
 void Progress::Update(const std::string& what, long done, long total) {
-  if (!shown_) return;
+  if (!terminal_) return;
   const auto now = std::chrono::steady_clock::now();
   if (done < total && now - last_ < std::chrono::milliseconds(100)) return;
   last_ = now;
@@ -27,16 +28,16 @@ void Progress::Update(const std::string& what, long done, long total) {
 }
 
 void Progress::Clear() {
-  if (!shown_ || drawn_ == 0) return;
-  std::cerr << '\r' << std::string(drawn_, ' ') << '\r' << std::flush;
+  if (!terminal_ || drawn_ == 0) return;
+  *terminal_ << '\r' << std::string(drawn_, ' ') << '\r' << std::flush;
   drawn_ = 0;
 }
 
 void Progress::Draw(const std::string& line) {
-  if (!shown_) return;
+  if (!terminal_) return;
   // Padded over the previous line's tail, so a shorter line leaves nothing behind.
   const std::size_t width = std::max(line.size(), drawn_);
-  std::cerr << '\r' << line << std::string(width - line.size(), ' ') << std::flush;
+  *terminal_ << '\r' << line << std::string(width - line.size(), ' ') << std::flush;
   drawn_ = line.size();
 }
 

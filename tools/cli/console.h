@@ -10,12 +10,13 @@ namespace adam::cli {
 // How much a command prints on the console (the files are the same whatever it is).
 enum class Verbosity { kQuiet, kSummary, kVerbose };
 
-// "adam: flutter: fit pade, speed 120/200" rewritten in place on stderr while a step runs, and
-// erased when it ends. Silent unless stderr is a terminal, so logs and pipes never see it.
-// Updates are drawn at most every 0.1 s, so a caller may report every item.
+// "adam: simulations: pilot_step 3/12" rewritten in place on a terminal while a step runs, and
+// erased when it ends. Given no terminal (null: stderr is not one), it prints nothing, so logs
+// and pipes never see it. Updates are drawn at most every 0.1 s, so a caller may report every
+// item.
 class Progress {
  public:
-  explicit Progress(bool shown);
+  explicit Progress(std::ostream* terminal);
   Progress(const Progress&) = delete;
   Progress& operator=(const Progress&) = delete;
   ~Progress();
@@ -28,13 +29,13 @@ class Progress {
 
  private:
   void Draw(const std::string& line);
-  bool shown_;
+  std::ostream* terminal_;
   std::string step_;
   std::size_t drawn_ = 0;  // characters on the line now
   std::chrono::steady_clock::time_point last_{};
 };
 
-// Whether stderr is a terminal (where a progress line may be drawn).
-bool StderrIsTerminal();
+// std::cerr when it is a terminal (where a progress line may be drawn), else null.
+std::ostream* StderrTerminal();
 
 }  // namespace adam::cli

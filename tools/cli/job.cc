@@ -48,11 +48,6 @@ double SecondsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
-// "<name> ..." on a terminal while an analysis runs, so a long step is not silent.
-void ShowProgress(const std::string& name) {
-  if (isatty(STDERR_FILENO)) std::cerr << "adam: " << name << " ...\r" << std::flush;
-}
-
 // The first analysis of `needs` that failed or was skipped, or null.
 const char* FailedNeed(const Analysis& analysis, const std::set<AnalysisKind>& failed) {
   for (AnalysisKind need : analysis.needs()) {
@@ -65,7 +60,7 @@ const char* FailedNeed(const Analysis& analysis, const std::set<AnalysisKind>& f
 // result file itself cannot be written.
 AnalysisRecord RunOne(const Analysis& analysis, JobContext& job) {
   AnalysisRecord record{ToString(analysis.kind()), "done", "", 0.0, 0.0};
-  ShowProgress(record.name);
+  job.progress.Start(record.name);
   const auto start = std::chrono::steady_clock::now();
   try {
     analysis.Run(job);
@@ -73,13 +68,15 @@ AnalysisRecord RunOne(const Analysis& analysis, JobContext& job) {
     analysis.Write(job);
     job.file.Checkpoint();
     record.write_seconds = SecondsSince(write);
+    job.progress.Clear();
     analysis.Report(job);
   } catch (const OutputError&) {
     throw;
   } catch (const std::exception& e) {
     record.status = "failed";
     record.message = e.what();
-    job.out << "adam: " << record.name << " failed: " << e.what() << "\n";
+    job.progress.Clear();
+    job.alerts << "adam: " << record.name << " failed: " << e.what() << "\n";
   }
   record.seconds = SecondsSince(start) - record.write_seconds;
   return record;
@@ -93,7 +90,8 @@ std::vector<AnalysisRecord> RunAnalyses(JobContext& job) {
     if (const char* need = FailedNeed(*analysis, failed)) {
       records.push_back({ToString(analysis->kind()), "skipped",
                          std::string("needs ") + need + ", which did not complete", 0.0, 0.0});
-      job.out << "adam: " << records.back().name << " skipped: " << records.back().message << "\n";
+      job.alerts << "adam: " << records.back().name << " skipped: " << records.back().message
+                 << "\n";
       failed.insert(analysis->kind());
       continue;
     }
@@ -105,13 +103,15 @@ std::vector<AnalysisRecord> RunAnalyses(JobContext& job) {
 
 void WriteJson(const std::string& json, const JobContext& job, const JobSummary& summary) {
   const UnitSystem& units = job.deck.plant.units;
-  WriteText(json, FormatCrossingsJson(job.state.open.crossings, units, &summary));
+  const JsonDeck deck = MakeJsonDeck(job.deck.plant.name, job.deck.path, job.deck.text);
+  WriteText(json, FormatCrossingsJson(job.state.open.crossings, units, &summary, &deck));
   job.out << "wrote " << json << "\n";
   if (!job.deck.fcs) return;
   const std::string closed_json = ClosedLoopJsonPath(json);
   const MarginSurvey* margins = job.state.margins ? &*job.state.margins : nullptr;
   WriteText(closed_json, FormatClosedLoopJson(job.state.closed.crossings, margins,
-                                              job.state.stability_bands, units, &summary));
+                                              job.state.stability_bands, units, &summary,
+                                              &deck));
   job.out << "wrote " << closed_json << "\n";
 }
 
@@ -162,7 +162,13 @@ std::vector<std::string> JobOutputPaths(const Deck& deck, const JobRequest& requ
   return paths;
 }
 
-int RunJob(const Deck& deck, const JobRequest& request, std::ostream& out) {
+int RunJob(const Deck& deck, const JobRequest& request, std::ostream& console) {
+  // A stream without a buffer swallows what it is given: the summary under --quiet, the long
+  // tables without --verbose.
+  std::ostream nothing(nullptr);
+  std::ostream& out = request.verbosity == Verbosity::kQuiet ? nothing : console;
+  std::ostream& details = request.verbosity == Verbosity::kVerbose ? console : nothing;
+  Progress progress(StderrTerminal());
   const std::vector<std::string> outputs = JobOutputPaths(deck, request);
   // A JSON table of an earlier run must not survive next to this run's file.
   for (std::size_t i = 1; i < outputs.size(); ++i) std::filesystem::remove(outputs[i]);
@@ -173,7 +179,7 @@ int RunJob(const Deck& deck, const JobRequest& request, std::ostream& out) {
   file.Checkpoint();
   out << deck.plant.name << "\n\n";
 
-  JobContext job{deck, request, file, out, {}, {}};
+  JobContext job{deck, request, file, out, details, console, progress, {}, {}};
   if (deck.fcs) job.state.builder.emplace(deck.plant.structure, *deck.fcs);
   JobSummary summary;
   summary.analyses = RunAnalyses(job);
@@ -182,14 +188,18 @@ int RunJob(const Deck& deck, const JobRequest& request, std::ostream& out) {
   file.Commit(summary.failed());
   if (outputs.size() > 1) WriteJson(outputs[1], job, summary);
   out << "wrote " << outputs.front() << (summary.failed() ? " (status: failed)" : "") << "\n";
-  out << FormatTimings(summary);
+  details << FormatTimings(summary);
+  if (request.verbosity == Verbosity::kSummary) {
+    out << "details: every table with --verbose; every result in " << outputs.front()
+        << " (docs/hdf5-layout.md)\n";
+  }
   const bool fails = summary.failed() || !summary.findings.empty();
   if (fails) {
-    out << "adam: the run fails: " << summary.findings.size() << " finding(s)";
+    console << "adam: the run fails: " << summary.findings.size() << " finding(s)";
     for (const AnalysisRecord& a : summary.analyses) {
-      if (a.status != "done") out << ", " << a.name << " " << a.status;
+      if (a.status != "done") console << ", " << a.name << " " << a.status;
     }
-    out << " (listed above, and in /job of " << outputs.front() << ")\n";
+    console << " (listed above, and in /job of " << outputs.front() << ")\n";
   }
   return fails ? 1 : 0;
 }

@@ -38,6 +38,7 @@ std::vector<std::string> JobOutputPaths(const Deck& deck, const JobRequest& requ
 // first speed or an unconfirmed crossing (the file then holds every result that was computed,
 // /job says what failed, and its status is "failed" when an analysis did). Throws OutputError
 // when the result file cannot be written (the file is then removed).
-int RunJob(const Deck& deck, const JobRequest& request, std::ostream& out);
+// `console` gets the report, as long as request.verbosity asks, and the alerts.
+int RunJob(const Deck& deck, const JobRequest& request, std::ostream& console);
 
 }  // namespace adam::cli

@@ -116,10 +116,13 @@ std::vector<double> Frequencies(const FrequencyGrid& grid) {
 }
 
 FlutterRun RunFlutter(const Deck& deck, const std::vector<JobFit>& fits,
-                      const PlantClosure& closure, std::ostream& out) {
+                      const PlantClosure& closure, std::ostream& out, Progress& progress) {
   FlutterRun run;
   const FlutterOptions options = ToOptions(*deck.flutter);
+  const long steps = static_cast<long>(fits.size()) + (deck.flutter->pk ? 1 : 0);
   for (const JobFit& fit : fits) {
+    progress.Update("root locus of " + fit.named.name + ", fit", static_cast<long>(run.loci.size()),
+                    steps);
     run.loci.push_back(
         ComputeVelocityRootLocus(deck.plant, fit.named.fit, options, fit.named.name, closure));
     for (const Crossing& c : run.loci.back().crossings) {
@@ -134,6 +137,7 @@ FlutterRun RunFlutter(const Deck& deck, const std::vector<JobFit>& fits,
   if (deck.flutter->pk) {
     const int mach = deck.fits.empty() ? 0 : deck.fits.front().mach_index;
     const AeroTable& table = deck.plant.tables.at(mach);
+    progress.Update("p-k on the table, step", steps - 1, steps);
     run.pk = RunPkAnalysis(deck.plant, table, options, closure);
     if (closure) {
       AddPkCrossingsNearRootLocus(deck.plant, table, options, closure, run.crossings, &*run.pk);

@@ -9,6 +9,7 @@
 #include "models/pk_method.h"
 #include "outputs/result_file.h"
 #include "outputs/summary.h"
+#include "tools/cli/console.h"
 
 namespace adam::cli {
 
@@ -47,7 +48,8 @@ struct FlutterRun {
   std::optional<PkResult> pk;
   std::vector<Crossing> crossings;   // of every locus (inside each fit's k range), then p-k
 };
+// `alerts` gets its notes and warnings, `progress` a count of the fits done.
 FlutterRun RunFlutter(const Deck& deck, const std::vector<JobFit>& fits,
-                      const PlantClosure& closure, std::ostream& out);
+                      const PlantClosure& closure, std::ostream& alerts, Progress& progress);
 
 }  // namespace adam::cli

@@ -13,7 +13,8 @@ namespace adam::cli {
 namespace {
 
 void RunAnalogLoop(JobContext& job) {
-  FlutterRun run = RunFlutter(job.deck, job.state.fits, MakeClosure(*job.state.builder), job.out);
+  FlutterRun run = RunFlutter(job.deck, job.state.fits, MakeClosure(*job.state.builder),
+                              job.alerts, job.progress);
   ClosedLoopFlutter& closed = job.state.closed;
   closed.loci = std::move(run.loci);
   closed.pk = std::move(run.pk);
@@ -44,9 +45,9 @@ void RunSampledLoop(JobContext& job) {
     }
     for (const SampledCrossing& c : locus.crossings) {
       if (!c.aliased) continue;
-      job.out << "warning: the " << c.mode << " crossing at V = " << c.speed << " "
-              << units.velocity() << " (fit " << fit.named.name << ") is at " << c.s.imag()
-              << " " << units.rate() << ", above the Nyquist frequency "
+      job.alerts << "warning: the " << c.mode << " crossing at V = " << c.speed << " "
+                 << units.velocity() << " (fit " << fit.named.name << ") is at " << c.s.imag()
+                 << " " << units.rate() << ", above the Nyquist frequency "
               << M_PI / locus.period_s << " " << units.rate()
               << ": the sampled loop sees it aliased to " << c.s_principal.imag() << "\n";
     }

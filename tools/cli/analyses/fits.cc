@@ -28,7 +28,9 @@ class ThisAnalysis final : public Analysis {
   void Report(JobContext& job) const override {
     std::vector<NamedFit> named;
     for (const JobFit& f : job.state.fits) named.push_back(f.named);
-    job.out << FormatFitSummary(named) << "\n";
+    // The fits are the result of `adam fit`; of the other commands, a detail.
+    const bool fits_only = !job.request.flutter && !job.request.simulations;
+    (fits_only ? job.out : job.details) << FormatFitSummary(named) << "\n";
   }
 };
 

@@ -18,7 +18,7 @@ class ThisAnalysis final : public Analysis {
   std::vector<AnalysisKind> needs() const override { return {AnalysisKind::kFits}; }
 
   void Run(JobContext& job) const override {
-    job.state.open = RunFlutter(job.deck, job.state.fits, nullptr, job.out);
+    job.state.open = RunFlutter(job.deck, job.state.fits, nullptr, job.alerts, job.progress);
     for (const VelocityRootLocus& locus : job.state.open.loci) {
       const std::string unstable = DescribeUnstableAtFirstSpeed(locus, job.deck.plant.units);
       if (!unstable.empty()) job.Find(ToString(kind()), unstable);

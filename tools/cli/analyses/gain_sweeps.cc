@@ -34,7 +34,7 @@ class ThisAnalysis final : public Analysis {
   void Report(JobContext& job) const override {
     if (!job.request.flutter) return;
     for (const GainSweep& sweep : job.state.gain_sweeps) {
-      job.out << FormatGainSweepTable(sweep, job.deck.plant.units) << "\n";
+      job.details << FormatGainSweepTable(sweep, job.deck.plant.units) << "\n";
     }
   }
 };

@@ -17,7 +17,7 @@ class ThisAnalysis final : public Analysis {
     RunEachItem(
         job, kind(), job.deck.gust_sweeps, [](const GustSweepSpec& s) { return s.simulation.name; },
         [&](const GustSweepSpec& sweep) {
-          RunDeckGustSweep(job.deck, sweep, job.state.fits, loops, job.file, job.out);
+          RunDeckGustSweep(job.deck, sweep, job.state.fits, loops, job.file, job.details);
         });
   }
   void Write(JobContext&) const override {}

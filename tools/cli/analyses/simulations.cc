@@ -19,11 +19,15 @@ class ThisAnalysis final : public Analysis {
     RunEachItem(
         job, kind(), job.deck.simulations, [](const SimulationSpec& s) { return s.name; },
         [&](const SimulationSpec& spec) {
-          RunDeckSimulation(job.deck, spec, job.state.fits, loops, job.file, job.out);
+          RunDeckSimulation(job.deck, spec, job.state.fits, loops, job.file, job.details);
         });
   }
   void Write(JobContext&) const override {}
-  void Report(JobContext&) const override {}
+  // The growth rates and frequencies against the eigenvalues are details (--verbose).
+  void Report(JobContext& job) const override {
+    job.out << "simulations: " << job.deck.simulations.size()
+            << " time histories (their checks against the eigenvalues: --verbose)\n";
+  }
 };
 
 }  // namespace

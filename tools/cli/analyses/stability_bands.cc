@@ -64,7 +64,7 @@ class ThisAnalysis final : public Analysis {
 
   void Report(JobContext& job) const override {
     if (!job.request.flutter) return;
-    job.out << FormatStabilityBands(job.state.stability_bands, job.deck.plant.units) << "\n";
+    job.details << FormatStabilityBands(job.state.stability_bands, job.deck.plant.units) << "\n";
   }
 };
 

@@ -20,7 +20,7 @@ class ThisAnalysis final : public Analysis {
   void Run(JobContext& job) const override {
     JobState& state = job.state;
     state.verification =
-        Verify(job.deck, state.fits, state.Loops(), job.request.verify_margin, job.file, job.out);
+        Verify(job.deck, state.fits, state.Loops(), job.request.verify_margin, job.file, job.details);
     const long disagreements = CountDisagreements(state.verification);
     if (disagreements > 0) {
       job.Find(ToString(kind()), std::to_string(disagreements) + " of " +
