@@ -10,6 +10,9 @@ find_package(Threads REQUIRED)
 find_package(nlohmann_json 3.11 REQUIRED CONFIG)
 find_package(OpenSSL REQUIRED COMPONENTS Crypto)
 find_package(CLI11 2.1 REQUIRED CONFIG)
+# MATLAB .mat exports (adam export); Debian's libmatio-dev ships a pkg-config file only.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
 # LAPACK and BLAS from OpenBLAS, on purpose: Debian's reference (netlib) build, which the
 # system alternatives may point at, is several times slower on the dense eigendecompositions
 # the root locus lives on (tools/bench/bench_eigen.cc). adam links libopenblas itself, so the

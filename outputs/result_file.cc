@@ -1395,6 +1395,31 @@ void ResultFile::WriteMarginSurvey(const MarginSurvey& survey) {
   WriteGuaranteedMargins(multiloop.at(), "disk", survey, &MultiloopMargins::disk, units);
 }
 
+void ResultFile::WriteStateSpace(const StateSpaceInfo& info, const StateSpace& system) {
+  QuietHdf5 quiet;
+  system.CheckConsistent();
+  CheckColumnLabels("state_space", "state", system.state_names, info.state_units);
+  CheckColumnLabels("state_space", "input", system.input_names, info.input_units);
+  CheckColumnLabels("state_space", "output", system.output_names, info.output_units);
+  const UnitSystem& units = impl_->units;
+  const Group group = OpenGroupPath(impl_->Root(), {"state_space"});
+  const Location at = group.at();
+  WriteStringAttribute(at, "fit", info.fit);
+  WriteQuantityAttribute(at, "velocity", info.velocity, units.velocity());
+  WriteQuantityAttribute(at, "density", info.density, units.density());
+  // Each element's unit is its row's over its column's: the vectors below say them.
+  WriteMatrix(at, "A", system.A, "state_units[i] / state_units[j] / " + units.time);
+  WriteMatrix(at, "B", system.B, "state_units[i] / input_units[j] / " + units.time);
+  WriteMatrix(at, "C", system.C, "output_units[i] / state_units[j]");
+  WriteMatrix(at, "D", system.D, "output_units[i] / input_units[j]");
+  WriteStrings(at, "state_names", system.state_names);
+  WriteStrings(at, "input_names", system.input_names);
+  WriteStrings(at, "output_names", system.output_names);
+  WriteStrings(at, "state_units", info.state_units);
+  WriteStrings(at, "input_units", info.input_units);
+  WriteStrings(at, "output_units", info.output_units);
+}
+
 void ResultFile::WriteFrequencyResponse(const std::string& name,
                                         const FrequencyResponse& response,
                                         const FrequencyResponseInfo& info) {

@@ -96,6 +96,15 @@ struct TimeHistorySpec {
   long flush_interval_rows = kDefaultFlushIntervalRows;
 };
 
+// What an exported state space is: the fit and flight condition it was built at, and the unit of
+// each state, input and output (in the system's order).
+struct StateSpaceInfo {
+  std::string fit;
+  double velocity = 0.0;  // [length/time]
+  double density = 0.0;   // [mass/length^3]
+  std::vector<std::string> state_units, input_units, output_units;
+};
+
 // What a frequency response is, for the attributes of /frequency_responses/<name>.
 struct FrequencyResponseInfo {
   std::string what;                   // "closed loop", "closed loop opened at ...", "segment ..."
@@ -243,6 +252,11 @@ class ResultFile {
   // per table (sweep, multiplier, fit, method, unstable roots at the first speed) and one per
   // band (band_table: its table's row, band_from, band_to; -inf and +inf are the sweep's ends).
   void WriteStabilityBands(const std::vector<StabilityBandTable>& tables);
+
+  // /state_space: A, B, C, D (row-major: h5py shows A as n_x x n_x) of one fit's aeroelastic
+  // plant at one flight condition, with the state, input and output names and units and the
+  // fit, velocity and density as attributes (adam export).
+  void WriteStateSpace(const StateSpaceInfo& info, const StateSpace& system);
 
   // /job: each analysis of the run with its status ("done", "failed", "skipped"), message and
   // wall-clock seconds (computing, and writing its groups), and the findings that fail the run.

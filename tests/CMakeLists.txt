@@ -16,7 +16,7 @@ adam_layer_tests(models adam_models)
 # The inputs tests write OP4 files with the writer of outputs/ to read them back.
 adam_layer_tests(inputs adam_inputs adam_outputs hdf5::hdf5)
 adam_layer_tests(outputs adam_outputs hdf5::hdf5 nlohmann_json::nlohmann_json)
-adam_layer_tests(tools adam_cli hdf5::hdf5)
+adam_layer_tests(tools adam_cli hdf5::hdf5 PkgConfig::MATIO)
 
 # The result file read back with h5py and the JSON table with Python's json module, as users
 # read them: a writer executable (fixture) and tests/outputs/read_h5.py.
@@ -57,6 +57,13 @@ add_test(NAME outputs_read_pilot_responses COMMAND ${ADAM_H5PY_PYTHON}
          ${CMAKE_CURRENT_SOURCE_DIR}/outputs/read_pilot_responses.py ${ADAM_FSS_H5})
 set_tests_properties(tools_run_flap_3dof_fss PROPERTIES FIXTURES_SETUP flap_3dof_fss_run)
 set_tests_properties(outputs_read_pilot_responses PROPERTIES FIXTURES_REQUIRED flap_3dof_fss_run)
+# adam export of the shipped TS-HP deck: docs/exports.md's python snippet run on the export, its
+# poles against the deck's own root-locus eigenvalues at that speed.
+add_test(NAME tools_export_eigenvalues COMMAND ${ADAM_H5PY_PYTHON}
+         ${CMAKE_CURRENT_SOURCE_DIR}/tools/check_export.py $<TARGET_FILE:adam>
+         ${PROJECT_SOURCE_DIR}/models/hodges_pierce/hodges_pierce.yaml roger
+         ${PROJECT_SOURCE_DIR}/docs/exports.md ${CMAKE_CURRENT_BINARY_DIR}/tools_export)
+
 # The shipped closed-loop model's two JSON documents (with its deck and job) and the sample
 # ones (infinite margins as null) against docs/result.schema.json, by Debian's
 # python3-jsonschema under the system interpreter.

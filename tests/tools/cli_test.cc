@@ -17,6 +17,7 @@
 
 #include <gtest/gtest.h>
 #include <hdf5.h>
+#include <matio.h>
 
 #include "inputs/deck.h"
 #include "tools/cli/console.h"
@@ -452,6 +453,81 @@ TEST(NthFlutter, CountsTheFitsDestabilizingEigenvalueFlutterCrossingsInOrderOfSp
   EXPECT_EQ(cli::NthFlutter(crossings, "roger", 1)->speed, 150.0);
   EXPECT_EQ(cli::NthFlutter(crossings, "roger", 2)->speed, 250.0);
   EXPECT_EQ(cli::NthFlutter(crossings, "roger", 3), nullptr);
+}
+
+// A row-major double dataset of the HDF5 export, as a matrix.
+Eigen::MatrixXd ReadMatrix(hid_t file, const char* path) {
+  const hid_t dataset = H5Dopen2(file, path, H5P_DEFAULT);
+  const hid_t space = H5Dget_space(dataset);
+  hsize_t dims[2] = {0, 0};
+  H5Sget_simple_extent_dims(space, dims, nullptr);
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> m(dims[0], dims[1]);
+  if (m.size() > 0) H5Dread(dataset, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, m.data());
+  H5Sclose(space);
+  H5Dclose(dataset);
+  return m;
+}
+
+// A column-major double variable of the .mat export, read by libmatio as MATLAB would.
+Eigen::MatrixXd ReadMatMatrix(mat_t* mat, const char* name) {
+  matvar_t* variable = Mat_VarRead(mat, name);
+  if (!variable || variable->class_type != MAT_C_DOUBLE || variable->rank != 2) {
+    if (variable) Mat_VarFree(variable);
+    return Eigen::MatrixXd(0, 1);  // not a matrix: fails any comparison with one
+  }
+  const Eigen::Index rows = static_cast<Eigen::Index>(variable->dims[0]);
+  const Eigen::Index cols = static_cast<Eigen::Index>(variable->dims[1]);
+  Eigen::MatrixXd m =
+      rows * cols > 0 ? Eigen::Map<Eigen::MatrixXd>(static_cast<double*>(variable->data), rows, cols)
+                      : Eigen::MatrixXd(rows, cols);
+  Mat_VarFree(variable);
+  return m;
+}
+
+std::vector<std::string> ReadMatCell(mat_t* mat, const char* name) {
+  std::vector<std::string> texts;
+  matvar_t* cell = Mat_VarRead(mat, name);
+  if (!cell || cell->class_type != MAT_C_CELL) return texts;
+  for (std::size_t i = 0; i < cell->dims[0] * cell->dims[1]; ++i) {
+    const matvar_t* text = Mat_VarGetCell(cell, static_cast<int>(i));
+    texts.emplace_back(static_cast<const char*>(text->data), text->dims[1]);
+  }
+  Mat_VarFree(cell);
+  return texts;
+}
+
+// The shipped closed-loop model's plant (a flap with its hinge drive: inputs too) exported to
+// both formats: the .mat read back by libmatio holds the HDF5 export's matrices exactly and its
+// names; a velocity that is not a number and an unknown format are usage errors.
+TEST_F(CliTest, ExportWritesTheSameStateSpaceToHdf5AndMat) {
+  const std::string deck =
+      std::string(ADAM_SOURCE_DIR) + "/models/flap_3dof_fss/flap_3dof_fss.yaml";
+  for (const char* file : {"ss.h5", "ss.mat"}) {
+    const CommandResult run =
+        RunAdam("export '" + deck + "' --fit roger --velocity 250 -o " + file, dir_);
+    ASSERT_EQ(run.exit_code, 0) << run.output;
+  }
+  const hid_t h5 = H5Fopen((dir_ / "ss.h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(h5, 0);
+  mat_t* mat = Mat_Open((dir_ / "ss.mat").c_str(), MAT_ACC_RDONLY);
+  ASSERT_NE(mat, nullptr);
+  for (const char* name : {"A", "B", "C", "D"}) {
+    const Eigen::MatrixXd from_h5 = ReadMatrix(h5, (std::string("/state_space/") + name).c_str());
+    const Eigen::MatrixXd from_mat = ReadMatMatrix(mat, name);
+    ASSERT_EQ(from_mat.rows(), from_h5.rows()) << name;
+    ASSERT_EQ(from_mat.cols(), from_h5.cols()) << name;
+    EXPECT_EQ(from_mat, from_h5) << name;
+  }
+  EXPECT_GT(ReadMatrix(h5, "/state_space/B").cols(), 0);  // the hinge drive and its derivatives
+  for (const char* names : {"state_names", "input_names", "output_names", "state_units"}) {
+    EXPECT_EQ(ReadMatCell(mat, names), ReadStrings(h5, (std::string("/state_space/") + names).c_str()))
+        << names;
+  }
+  EXPECT_EQ(ReadMatMatrix(mat, "velocity"), Eigen::MatrixXd::Constant(1, 1, 250.0));
+  Mat_Close(mat);
+  H5Fclose(h5);
+  EXPECT_EQ(RunAdam("export '" + deck + "' --fit roger --velocity fast -o x.mat", dir_).exit_code, 2);
+  EXPECT_EQ(RunAdam("export '" + deck + "' --fit roger --velocity 250 -o x.csv", dir_).exit_code, 2);
 }
 
 // The progress line: drawn in place on a terminal, erased at the end.

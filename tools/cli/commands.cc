@@ -5,6 +5,7 @@
 
 #include "inputs/deck.h"
 #include "tools/cli/command_line.h"
+#include "tools/cli/export.h"
 #include "tools/cli/generate.h"
 #include "tools/cli/job.h"
 #include "tools/cli/output_paths.h"
@@ -165,6 +166,7 @@ int Dispatch(const std::vector<std::string>& args) {
   CommandLine line(kDescription, kExitCodes);
   AddDeckCommands(line, command_line);
   AddGenerateCommands(line);
+  AddExportCommand(line, command_line);
   return line.Run(args);
 }
 

@@ -96,11 +96,15 @@ std::string UnitOfSignal(const std::string& qualified, const ModalStructure& str
   return unit;  // aerodynamic lag states carry the coordinate's unit
 }
 
+}  // namespace
+
 std::vector<std::string> UnitsOf(const std::vector<std::string>& names, const AeroelasticPlant& plant) {
   std::vector<std::string> units;
   for (const std::string& n : names) units.push_back(UnitOfSignal(n, plant.structure, plant.units));
   return units;
 }
+
+namespace {
 
 // Fewer free-response samples than this are not worth identifying.
 constexpr int kMinimumFreeSamples = 50;

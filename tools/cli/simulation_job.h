@@ -71,4 +71,9 @@ std::string FormatVerification(const std::vector<VerificationRow>& rows, double 
 // Rows whose time history below or above the crossing disagrees with the eigenvalue.
 long CountDisagreements(const std::vector<VerificationRow>& rows);
 
+// The units of states, inputs or outputs by their names: "q:x" the coordinate's unit, "qdot:x"
+// per time, a lag state the coordinate's, anything else (a surface, a gust, an fcs signal) "1".
+std::vector<std::string> UnitsOf(const std::vector<std::string>& names,
+                                 const AeroelasticPlant& plant);
+
 }  // namespace adam::cli
