@@ -17,6 +17,16 @@ adam_find_dependency(SUNDIALS 6.4 CONFIG COMPONENTS
 adam_find_dependency(HDF5 COMPONENTS C)
 adam_find_dependency(yaml-cpp)
 adam_find_dependency(Threads)
+# The JSON documents (outputs/, and their tests) and the deck hash in them.
+adam_find_dependency(nlohmann_json 3.11 CONFIG)
+adam_find_dependency(OpenSSL COMPONENTS Crypto)
+# MATLAB .mat exports (adam export); Debian's libmatio-dev ships a pkg-config file only.
+adam_find_dependency(PkgConfig)
+pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
+# The command line is not part of the installed library.
+if(NOT ADAM_FINDING_PACKAGE)
+  find_package(CLI11 2.1 REQUIRED CONFIG)
+endif()
 # LAPACK and BLAS from OpenBLAS, on purpose: Debian's reference (netlib) build, which the
 # system alternatives may point at, is several times slower on the dense eigendecompositions
 # the root locus lives on (tools/bench/bench_eigen.cc). adam links libopenblas itself, so the

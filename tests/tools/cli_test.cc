@@ -17,8 +17,10 @@
 
 #include <gtest/gtest.h>
 #include <hdf5.h>
+#include <matio.h>
 
 #include "inputs/deck.h"
+#include "tools/cli/console.h"
 #include "tools/cli/job_steps.h"
 #include "models/fitting.h"
 #include "models/velocity_root_locus.h"
@@ -173,12 +175,30 @@ TEST_F(CliTest, RunWritesResultFileAndJsonTable) {
   ASSERT_EQ(RunAdam("generate typical-section --preset hodges-pierce --v-count 60 -o hp.yaml", dir_)
                 .exit_code,
             0);
-  const CommandResult run = RunAdam("run hp.yaml -o result.h5 --json table.json", dir_);
+  const CommandResult run = RunAdam("run hp.yaml -o result.h5 --json table.json --verbose", dir_);
   ASSERT_EQ(run.exit_code, 0) << run.output;
   EXPECT_TRUE(fs::exists(dir_ / "result.h5"));
   EXPECT_NE(run.output.find("flutter"), std::string::npos);
   EXPECT_NE(run.output.find("grows"), std::string::npos);   // the 1.05 V_f time history
   EXPECT_NE(run.output.find("decays"), std::string::npos);  // the 0.95 V_f time history
+  EXPECT_NE(run.output.find("timings [s]"), std::string::npos);
+  // The default is the summary: the same crossing table, the simulations counted, no details;
+  // --quiet prints nothing of a run that passes. Neither draws a progress line off a terminal.
+  const CommandResult summary = RunAdam("run hp.yaml -o result.h5 --json table.json", dir_);
+  ASSERT_EQ(summary.exit_code, 0) << summary.output;
+  const std::size_t table = run.output.find("kind       fit");
+  ASSERT_NE(table, std::string::npos) << run.output;
+  const std::string crossings = run.output.substr(table, run.output.find("\n\n", table) - table);
+  EXPECT_NE(summary.output.find(crossings), std::string::npos) << summary.output;
+  EXPECT_NE(summary.output.find("simulations: 2 time histories"), std::string::npos)
+      << summary.output;
+  EXPECT_EQ(summary.output.find("grows"), std::string::npos) << summary.output;
+  EXPECT_EQ(summary.output.find("timings"), std::string::npos) << summary.output;
+  EXPECT_NE(summary.output.find("--verbose"), std::string::npos) << summary.output;
+  EXPECT_EQ(summary.output.find('\r'), std::string::npos);
+  const CommandResult quiet = RunAdam("--quiet run hp.yaml -o result.h5 --json table.json", dir_);
+  EXPECT_EQ(quiet.exit_code, 0);
+  EXPECT_EQ(quiet.output, "");
   std::ifstream json(dir_ / "table.json");
   std::stringstream text;
   text << json.rdbuf();
@@ -194,7 +214,8 @@ TEST_F(CliTest, RunWritesResultFileAndJsonTable) {
 TEST_F(CliTest, ShippedFlutterSuppressionModelRunsTheClosedLoopAnalyses) {
   const std::string deck =
       std::string(ADAM_SOURCE_DIR) + "/models/flap_3dof_fss/flap_3dof_fss.yaml";
-  const CommandResult run = RunAdam("run '" + deck + "' -o result.h5 --json table.json", dir_);
+  const CommandResult run =
+      RunAdam("run '" + deck + "' -o result.h5 --json table.json --verbose", dir_);
   ASSERT_EQ(run.exit_code, 0) << run.output;
   for (const char* text : {"closed loop (flight control system closed)", "flutter over the gain",
                            "gain root locus", "MIL-F-9490D", "PASS", "decays", "grows"}) {
@@ -238,7 +259,8 @@ double NumberAfter(const std::string& text, const std::string& anchor, const std
 TEST_F(CliTest, ShippedDigitalModelConfirmsItsZPlaneFlutterByHybridTimeHistory) {
   const std::string deck =
       std::string(ADAM_SOURCE_DIR) + "/models/flap_3dof_digital/flap_3dof_digital.yaml";
-  const CommandResult run = RunAdam("run '" + deck + "' -o result.h5 --json table.json", dir_);
+  const CommandResult run =
+      RunAdam("run '" + deck + "' -o result.h5 --json table.json --verbose", dir_);
   ASSERT_EQ(run.exit_code, 0) << run.output;
   const std::string& out = run.output;
   EXPECT_NE(out.find("z-plane root locus over the frame T = 0.01 s"), std::string::npos) << out;
@@ -291,6 +313,44 @@ TEST_F(CliTest, UsageErrorsExitWithTwo) {
   EXPECT_EQ(RunAdam("run --frobnicate a.yaml", dir_).exit_code, 2);
   EXPECT_EQ(RunAdam("--help", dir_).exit_code, 0);
   EXPECT_EQ(RunAdam("flutter --help", dir_).exit_code, 0);
+}
+
+TEST_F(CliTest, VersionIsTheProjectVersion) {
+  const CommandResult version = RunAdam("--version", dir_);
+  EXPECT_EQ(version.exit_code, 0);
+  EXPECT_EQ(version.output.rfind(std::string("adam ") + ADAM_VERSION, 0), 0u) << version.output;
+}
+
+// Each subcommand's --help lists its own options, not another's, and exits 0.
+TEST_F(CliTest, EachSubcommandHasItsOwnHelp) {
+  const std::map<std::string, std::vector<std::string>> own = {
+      {"run", {"adam run", "--json"}},
+      {"verify", {"adam verify", "--margin"}},
+      {"fit", {"adam fit", "--target", "--max-order"}},
+      {"generate typical-section", {"adam generate typical-section", "--omega-alpha", "--v-min"}},
+      {"generate nastran", {"adam generate nastran", "--op4", "--refc", "--v-min"}}};
+  for (const auto& [command, texts] : own) {
+    const CommandResult help = RunAdam(command + " --help", dir_);
+    EXPECT_EQ(help.exit_code, 0) << command;
+    for (const std::string& text : texts) {
+      EXPECT_NE(help.output.find(text), std::string::npos) << command << ": " << help.output;
+    }
+  }
+  EXPECT_EQ(RunAdam("run --help", dir_).output.find("--margin"), std::string::npos);
+  EXPECT_EQ(RunAdam("verify --help", dir_).output.find("--omega-alpha"), std::string::npos);
+}
+
+TEST_F(CliTest, UnknownOptionIsAUsageErrorThatNamesItAndTheCommandsHelp) {
+  const CommandResult unknown = RunAdam("flutter deck.yaml --frobnicate", dir_);
+  EXPECT_EQ(unknown.exit_code, 2);
+  EXPECT_NE(unknown.output.find("--frobnicate"), std::string::npos) << unknown.output;
+  EXPECT_NE(unknown.output.find("adam flutter --help"), std::string::npos) << unknown.output;
+  const CommandResult number = RunAdam("verify deck.yaml --margin fast", dir_);
+  EXPECT_EQ(number.exit_code, 2);
+  EXPECT_NE(number.output.find("--margin expects a finite number; found 'fast'"),
+            std::string::npos)
+      << number.output;
+  EXPECT_EQ(RunAdam("run deck.yaml --quiet --verbose", dir_).exit_code, 2);
 }
 
 TEST_F(CliTest, MissingDeckExitsWithTwoAndNamesIt) {
@@ -404,6 +464,110 @@ TEST(NthFlutter, CountsTheFitsDestabilizingEigenvalueFlutterCrossingsInOrderOfSp
   EXPECT_EQ(cli::NthFlutter(crossings, "roger", 3), nullptr);
 }
 
+// A row-major double dataset of the HDF5 export, as a matrix.
+Eigen::MatrixXd ReadMatrix(hid_t file, const char* path) {
+  const hid_t dataset = H5Dopen2(file, path, H5P_DEFAULT);
+  const hid_t space = H5Dget_space(dataset);
+  hsize_t dims[2] = {0, 0};
+  H5Sget_simple_extent_dims(space, dims, nullptr);
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> m(dims[0], dims[1]);
+  if (m.size() > 0) H5Dread(dataset, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, m.data());
+  H5Sclose(space);
+  H5Dclose(dataset);
+  return m;
+}
+
+// A column-major double variable of the .mat export, read by libmatio as MATLAB would.
+Eigen::MatrixXd ReadMatMatrix(mat_t* mat, const char* name) {
+  matvar_t* variable = Mat_VarRead(mat, name);
+  if (!variable || variable->class_type != MAT_C_DOUBLE || variable->rank != 2) {
+    if (variable) Mat_VarFree(variable);
+    return Eigen::MatrixXd(0, 1);  // not a matrix: fails any comparison with one
+  }
+  const Eigen::Index rows = static_cast<Eigen::Index>(variable->dims[0]);
+  const Eigen::Index cols = static_cast<Eigen::Index>(variable->dims[1]);
+  Eigen::MatrixXd m =
+      rows * cols > 0 ? Eigen::Map<Eigen::MatrixXd>(static_cast<double*>(variable->data), rows, cols)
+                      : Eigen::MatrixXd(rows, cols);
+  Mat_VarFree(variable);
+  return m;
+}
+
+std::vector<std::string> ReadMatCell(mat_t* mat, const char* name) {
+  std::vector<std::string> texts;
+  matvar_t* cell = Mat_VarRead(mat, name);
+  if (!cell || cell->class_type != MAT_C_CELL) return texts;
+  for (std::size_t i = 0; i < cell->dims[0] * cell->dims[1]; ++i) {
+    const matvar_t* text = Mat_VarGetCell(cell, static_cast<int>(i));
+    texts.emplace_back(static_cast<const char*>(text->data), text->dims[1]);
+  }
+  Mat_VarFree(cell);
+  return texts;
+}
+
+// The shipped closed-loop model's plant (a flap with its hinge drive: inputs too) exported to
+// both formats: the .mat read back by libmatio holds the HDF5 export's matrices exactly and its
+// names; a velocity that is not a number and an unknown format are usage errors.
+TEST_F(CliTest, ExportWritesTheSameStateSpaceToHdf5AndMat) {
+  const std::string deck =
+      std::string(ADAM_SOURCE_DIR) + "/models/flap_3dof_fss/flap_3dof_fss.yaml";
+  for (const char* file : {"ss.h5", "ss.mat"}) {
+    const CommandResult run =
+        RunAdam("export '" + deck + "' --fit roger --velocity 250 -o " + file, dir_);
+    ASSERT_EQ(run.exit_code, 0) << run.output;
+  }
+  const hid_t h5 = H5Fopen((dir_ / "ss.h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(h5, 0);
+  mat_t* mat = Mat_Open((dir_ / "ss.mat").c_str(), MAT_ACC_RDONLY);
+  ASSERT_NE(mat, nullptr);
+  for (const char* name : {"A", "B", "C", "D"}) {
+    const Eigen::MatrixXd from_h5 = ReadMatrix(h5, (std::string("/state_space/") + name).c_str());
+    const Eigen::MatrixXd from_mat = ReadMatMatrix(mat, name);
+    ASSERT_EQ(from_mat.rows(), from_h5.rows()) << name;
+    ASSERT_EQ(from_mat.cols(), from_h5.cols()) << name;
+    EXPECT_EQ(from_mat, from_h5) << name;
+  }
+  EXPECT_GT(ReadMatrix(h5, "/state_space/B").cols(), 0);  // the hinge drive and its derivatives
+  for (const char* names : {"state_names", "input_names", "output_names", "state_units"}) {
+    EXPECT_EQ(ReadMatCell(mat, names), ReadStrings(h5, (std::string("/state_space/") + names).c_str()))
+        << names;
+  }
+  EXPECT_EQ(ReadMatMatrix(mat, "velocity"), Eigen::MatrixXd::Constant(1, 1, 250.0));
+  Mat_Close(mat);
+  H5Fclose(h5);
+  EXPECT_EQ(RunAdam("export '" + deck + "' --fit roger --velocity fast -o x.mat", dir_).exit_code, 2);
+  EXPECT_EQ(RunAdam("export '" + deck + "' --fit roger --velocity 250 -o x.csv", dir_).exit_code, 2);
+}
+
+// The progress line: drawn in place on a terminal, erased at the end.
+TEST(Progress, DrawsInPlaceAndErasesWhatItDrew) {
+  std::ostringstream terminal;
+  {
+    cli::Progress progress(&terminal);
+    progress.Start("simulations");
+    progress.Update("pilot_step", 12, 12);  // the last item is drawn whatever the rate limit
+  }
+  const std::string text = terminal.str();
+  const std::string start = "\radam: simulations ...";
+  const std::string item = "\radam: simulations: pilot_step 12/12";
+  ASSERT_EQ(text.rfind(start, 0), 0u) << text;
+  const std::size_t at = text.find(item);
+  ASSERT_NE(at, std::string::npos) << text;
+  // The destructor blanks the longer line and returns the cursor: "\r" + spaces + "\r".
+  const std::string erase = "\r" + std::string(item.size() - 1, ' ') + "\r";
+  EXPECT_EQ(text.substr(text.size() - erase.size()), erase) << text;
+}
+
+TEST(Progress, UpdatesWithinATenthOfASecondAreNotRedrawn) {
+  std::ostringstream terminal;
+  cli::Progress progress(&terminal);
+  progress.Start("flutter");
+  progress.Update("fit", 0, 3);
+  progress.Update("fit", 1, 3);  // immediately after: skipped
+  EXPECT_NE(terminal.str().find("fit 0/3"), std::string::npos) << terminal.str();
+  EXPECT_EQ(terminal.str().find("fit 1/3"), std::string::npos) << terminal.str();
+}
+
 // The docs' full example is a deck that runs: taken from docs/input-format.md as it is.
 TEST_F(CliTest, TheDocumentedFullExampleRuns) {
   const std::string docs = ReadText(fs::path(ADAM_SOURCE_DIR) / "docs" / "input-format.md");
@@ -434,7 +598,7 @@ TEST_F(CliTest, UnresolvableTimeHistoriesAreUndetermined) {
       text.replace(at, from.size(), to);
     }
     std::ofstream(dir_ / "variant.yaml") << text;
-    return RunAdam("run variant.yaml -o variant.h5", dir_);
+    return RunAdam("run variant.yaml -o variant.h5 --verbose", dir_);
   };
   const CommandResult coarse =
       run_with("      duration: 0.942477796076938\n      output_step: 0.00031415926535897936",

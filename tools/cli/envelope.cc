@@ -1,16 +1,12 @@
 #include "tools/cli/envelope.h"
 
-#include <unistd.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <exception>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <map>
 #include <stdexcept>
@@ -22,7 +18,7 @@
 
 #include "engine/errors.h"
 #include "outputs/summary.h"
-#include "tools/cli/arguments.h"
+#include "tools/cli/console.h"
 #include "tools/cli/job.h"
 #include "tools/cli/job_steps.h"
 #include "tools/cli/output_paths.h"
@@ -175,45 +171,6 @@ std::vector<MatchedTask> MatchedTasks(const std::vector<EnvelopePointResult>& po
   }
   return tasks;
 }
-
-// ---- progress ------------------------------------------------------------------------------
-
-// "envelope: 37/120 tasks, about 1m20s left" on one terminal line, rewritten in place; nothing
-// when stderr is not a terminal (a log file or a batch system's output).
-class Progress {
- public:
-  Progress(std::size_t total, std::size_t done)
-      : total_(total), done_(done), first_(done), shown_(isatty(STDERR_FILENO) == 1),
-        start_(std::chrono::steady_clock::now()) {
-    Show();
-  }
-  ~Progress() {
-    if (shown_) std::fprintf(stderr, "\n");
-  }
-  void Advance() {
-    ++done_;
-    Show();
-  }
-
- private:
-  void Show() const {
-    if (!shown_) return;
-    const double elapsed =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
-    const std::size_t computed = done_ - first_;
-    std::fprintf(stderr, "\renvelope: %zu/%zu tasks", done_, total_);
-    if (computed > 0 && done_ < total_) {
-      const long left = std::lround(elapsed / computed * (total_ - done_));
-      std::fprintf(stderr, ", about %ldm%02lds left   ", left / 60, left % 60);
-    } else {
-      std::fprintf(stderr, "                        ");
-    }
-    std::fflush(stderr);
-  }
-  std::size_t total_, done_, first_;
-  bool shown_;
-  std::chrono::steady_clock::time_point start_;
-};
 
 // ---- the queue -----------------------------------------------------------------------------
 
@@ -424,8 +381,12 @@ EnvelopeResults RunEnvelopeSweep(const EnvelopeSetup& setup, ResultFile* file,
       todo.push_back(i);
     }
   }
-  std::optional<Progress> progress;
-  if (lead) progress.emplace(points.size(), points.size() - todo.size());
+  // On rank 0 only: the other ranks have no terminal of their own under mpirun.
+  Progress progress(lead ? StderrTerminal() : nullptr);
+  progress.Start("envelope");
+  long done = static_cast<long>(points.size() - todo.size());
+  const long total = static_cast<long>(points.size());
+  progress.Update("points", done, total);
   RunQueue(
       tasks, todo,
       [&](const std::string& task) {
@@ -440,9 +401,9 @@ EnvelopeResults RunEnvelopeSweep(const EnvelopeSetup& setup, ResultFile* file,
           results.points[id] = DecodePoint(&payload);
           file->WriteEnvelopePoint(static_cast<int>(id), results.points[id]);
         }
-        progress->Advance();
+        progress.Update("points", ++done, total);
       });
-  progress.reset();
+  progress.Clear();
   if (!setup.spec().matched_points) return results;
   const int methods = static_cast<int>(setup.layout().methods.size());
   const std::vector<MatchedTask> matched =
@@ -483,21 +444,13 @@ EnvelopeResults RunEnvelopeSweep(const EnvelopeSetup& setup, ResultFile* file,
 
 namespace {
 
-constexpr const char* kEnvelopeUsage = R"(usage: adam envelope DECK [-o FILE] [--json FILE] [--resume]
-
-The deck's analyses.envelope: at each point (Mach, altitude) the flutter speed of every fit's
-root locus and of p-k, open and closed loop, the matched points and the requirement verdicts,
-into one HDF5 file (/envelope). In parallel: mpirun -np N adam envelope DECK -o FILE (or
-srun adam envelope ...).
-
-  -o FILE      result file (default: the deck's outputs.hdf5, else <deck stem>.h5)
-  --json FILE  also the envelope as JSON
-  --resume     keep the points FILE (an interrupted run of the same envelope) marks complete
-               and compute the rest
-
-exit codes: 0 every point computed and no requirement fails; 1 a point failed or a requirement
-fails (or is inconclusive); 2 bad input or usage
-)";
+const std::vector<OptionSpec> kEnvelopeOptions = {
+    {"deck", "DECK", "the model deck, with analyses.envelope"},
+    {"-o", "FILE", "result file (default: the deck's outputs.hdf5, else <deck stem>.h5)"},
+    {"--json", "FILE", "also the envelope as JSON"},
+    {"--resume", "", "keep the points FILE (an interrupted run of the same envelope) marks "
+                     "complete and compute the rest"},
+};
 
 bool LaunchedByMpi() {
   for (const char* name : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_RANK", "SLURM_STEP_ID"}) {
@@ -567,9 +520,9 @@ int LeadRun(const Deck& deck, const EnvelopeSetup& setup, const JobRequest& requ
   out << FormatEnvelopeTable(results.points, setup.layout().methods, results.matched,
                              deck.plant.units);
   if (paths.size() > 1) {
-    std::ofstream json(paths[1]);
-    json << FormatEnvelopeJson(results.points, setup.layout().methods, results.matched,
-                               deck.plant.units);
+    const JsonDeck json_deck = MakeJsonDeck(deck.plant.name, deck.path, deck.text);
+    WriteText(paths[1], FormatEnvelopeJson(results.points, setup.layout().methods,
+                                           results.matched, deck.plant.units, &json_deck));
   }
   for (const std::string& failure : results.failures) out << "adam: envelope failed: " << failure << "\n";
   out << "envelope: " << results.points.size() << " points, " << results.matched.size()
@@ -582,27 +535,16 @@ int LeadRun(const Deck& deck, const EnvelopeSetup& setup, const JobRequest& requ
   return passes ? 0 : 1;
 }
 
-}  // namespace
-
-int RunEnvelopeCommand(const std::vector<std::string>& raw, std::ostream& out) {
-  const ParsedArguments args = ParseArguments(raw, {"-o", "--json"}, {"--help", "--resume"});
-  if (args.has("--help")) {
-    out << kEnvelopeUsage;
-    return 0;
-  }
-  if (args.positional.size() != 1) {
-    throw UsageError("envelope expects one deck; found " + std::to_string(args.positional.size()) +
-                     " arguments");
-  }
-  const Deck deck = ReadDeck(args.positional[0]);
+int RunEnvelopeCommand(const GivenOptions& args, const std::string& command_line,
+                       std::ostream& out) {
+  const Deck deck = ReadDeck(*args.option("deck"));
   if (!deck.envelope) {
     throw UsageError("envelope: " + deck.path + " has no analyses.envelope");
   }
   JobRequest request;
   request.hdf5_path = args.option("-o").value_or("");
   request.json_path = args.option("--json").value_or("");
-  request.command_line = "adam envelope";
-  for (const std::string& a : raw) request.command_line += " " + a;
+  request.command_line = command_line;
   std::vector<std::string> outputs = JobOutputPaths(deck, request);
   outputs.resize(std::min<std::size_t>(outputs.size(), 2));
   std::vector<OutputPath> named = {{outputs[0], "the result file"}};
@@ -620,6 +562,24 @@ int RunEnvelopeCommand(const std::vector<std::string>& raw, std::ostream& out) {
     mpi.AbortOn(error);
     throw;
   }
+}
+
+}  // namespace
+
+void AddEnvelopeCommand(CommandLine& line, const std::string& command_line) {
+  CLI::App* command = line.Add(nullptr, "envelope",
+                               "the deck's flight envelope (analyses.envelope), on MPI ranks");
+  command->footer(
+      "At each point (Mach, altitude) the flutter speed of every fit's root locus and of p-k,\n"
+      "open and closed loop, the matched points and the requirement verdicts, into one HDF5\n"
+      "file (/envelope). In parallel: mpirun -np N adam envelope DECK -o FILE (or srun adam\n"
+      "envelope ...).\n\n"
+      "exit codes: 0 every point computed and no requirement fails; 1 a point failed or a\n"
+      "requirement fails (or is inconclusive); 2 bad input or usage");
+  const auto args = std::make_shared<GivenOptions>(command, kEnvelopeOptions);
+  line.SetAction(command, [args, &command_line](Verbosity) {
+    return RunEnvelopeCommand(*args, command_line, std::cout);
+  });
 }
 
 }  // namespace adam::cli

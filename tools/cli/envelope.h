@@ -17,6 +17,7 @@
 #include "inputs/deck.h"
 #include "models/flight_envelope.h"
 #include "outputs/result_file.h"
+#include "tools/cli/command_line.h"
 
 namespace adam::cli {
 
@@ -54,8 +55,9 @@ struct EnvelopeResults {
 EnvelopeResults RunEnvelopeSweep(const EnvelopeSetup& setup, ResultFile* file,
                                  const std::vector<std::optional<EnvelopePointResult>>& kept);
 
-// adam envelope DECK [-o FILE] [--json FILE] [--resume]. Returns the exit code: 0 when every
-// point was computed and every requirement that applies passes, 1 otherwise.
-int RunEnvelopeCommand(const std::vector<std::string>& args, std::ostream& out);
+// adam envelope DECK [-o FILE] [--json FILE] [--resume], whose exit code is 0 when every point
+// was computed and every requirement that applies passes, 1 otherwise. `command_line` is
+// recorded as the file's provenance; it must outlive the parse.
+void AddEnvelopeCommand(CommandLine& line, const std::string& command_line);
 
 }  // namespace adam::cli

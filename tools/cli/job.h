@@ -7,6 +7,7 @@
 
 #include "inputs/deck.h"
 #include "models/fit_order_search.h"
+#include "tools/cli/console.h"
 
 namespace adam::cli {
 
@@ -16,6 +17,7 @@ struct JobRequest {
   std::string hdf5_path;     // result file; empty: the deck's outputs.hdf5 or <deck stem>.h5
   std::string json_path;     // crossing table as JSON; empty: the deck's outputs.json or none
   std::string command_line;  // provenance
+  Verbosity verbosity = Verbosity::kSummary;  // the console report's length
   // adam verify: > 0 simulates each root-locus crossing at (1 -+ verify_margin) x its speed
   // and compares the time history's mode with the eigenvalue (NumericalError if one disagrees,
   // after the file is written).
@@ -31,11 +33,16 @@ struct JobRequest {
 // fcs, its closed-loop document), if any.
 std::vector<std::string> JobOutputPaths(const Deck& deck, const JobRequest& request);
 
+// Writes `text` to a temporary name and renames it, so `path` is either the old file or the
+// whole new one; a failed write removes the temporary and throws OutputError.
+void WriteText(const std::string& path, const std::string& text);
+
 // Runs every analysis the deck and the request ask for (tools/cli/analysis.h). Returns 0 when
 // all ran and nothing fails the run, 1 when an analysis failed or found instability at its
 // first speed or an unconfirmed crossing (the file then holds every result that was computed,
 // /job says what failed, and its status is "failed" when an analysis did). Throws OutputError
 // when the result file cannot be written (the file is then removed).
-int RunJob(const Deck& deck, const JobRequest& request, std::ostream& out);
+// `console` gets the report, as long as request.verbosity asks, and the alerts.
+int RunJob(const Deck& deck, const JobRequest& request, std::ostream& console);
 
 }  // namespace adam::cli
