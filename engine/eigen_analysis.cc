@@ -236,6 +236,13 @@ EigenDecomposition ComputeEigenDecomposition(const Eigen::MatrixXd& a, EigenBack
   return result;
 }
 
+RealEigenBasis ComputeRealEigenBasis(const Eigen::MatrixXd& a) {
+  CheckInput(a);
+  RealEigenBasis result;
+  RunDgeev(a, true, &result.real_parts, &result.imag_parts, &result.basis);
+  return result;
+}
+
 Eigen::VectorXcd ComputeEigenvalues(const Eigen::MatrixXd& a, EigenBackend backend) {
   CheckInput(a);
   if (backend == EigenBackend::kEigen) {

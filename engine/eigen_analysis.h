@@ -33,6 +33,18 @@ struct EigenDecomposition {
 EigenDecomposition ComputeEigenDecomposition(const Eigen::MatrixXd& a,
                                              EigenBackend backend = EigenBackend::kLapack);
 
+// A Q = Q T with T real block diagonal, from one LAPACK dgeev: a 1 x 1 block lambda_i for a
+// real eigenvalue (imag_parts[i] = 0), and for a pair sigma +- i omega at i, i + 1 (omega =
+// imag_parts[i] > 0 = -imag_parts[i + 1]) the block [[sigma, omega], [-omega, sigma]], with
+// columns i, i + 1 of Q the real and imaginary parts of the eigenvector of sigma + i omega
+// (unit 2-norm together). So (T z)_i = real_parts[i] z_i + imag_parts[i] z_partner(i), with
+// partner(i) the other index of i's pair (i itself for a real eigenvalue).
+struct RealEigenBasis {
+  Eigen::VectorXd real_parts, imag_parts;
+  Eigen::MatrixXd basis;   // Q
+};
+RealEigenBasis ComputeRealEigenBasis(const Eigen::MatrixXd& a);
+
 // The eigenpairs of a near `targets` (one per target; `start` holds a starting vector for
 // each, such as the eigenvector at a nearby parameter), in no particular order: inverse
 // subspace iteration on the balanced matrix, one complex LU per group of nearby targets, then

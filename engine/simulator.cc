@@ -8,27 +8,39 @@
 #include <sunmatrix/sunmatrix_dense.h>
 #include <sunmatrix/sunmatrix_sparse.h>
 
-#include <Eigen/Eigenvalues>
-#include <Eigen/LU>
 #include <Eigen/SparseCore>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <complex>
 #include <cstdlib>
 #include <cstring>
+#include <deque>
 #include <exception>
 #include <limits>
 #include <map>
+#include <mutex>
 #include <optional>
 #include <set>
 #include <sstream>
 #include <stdexcept>
 #include <utility>
 
+#include "engine/eigen_analysis.h"
 #include "engine/errors.h"
 #include "engine/enum_names.h"
 #include "engine/sundials_vector_kernels.h"
+
+// LAPACK (OpenBLAS, cmake/adam_dependencies.cmake): LU, its solve and condition estimate.
+extern "C" void dgetrf_(const int* m, const int* n, double* a, const int* lda, int* ipiv,
+                        int* info);
+extern "C" void dgetrs_(const char* trans, const int* n, const int* nrhs, const double* a,
+                        const int* lda, const int* ipiv, double* b, const int* ldb, int* info,
+                        std::size_t trans_len);
+extern "C" void dgecon_(const char* norm, const int* n, const double* a, const int* lda,
+                        const double* anorm, double* rcond, double* work, int* iwork, int* info,
+                        std::size_t norm_len);
 
 namespace adam {
 
@@ -69,6 +81,8 @@ constexpr double kDefaultNonlinConvCoef = 0.1;   // CVODE's, for the matrix-base
 // Sparse storage (KLU, sparse right-hand side) pays off below this fill and above this size.
 constexpr double kMaxSparseDensity = 0.10;
 constexpr int kMinSparseStates = 200;
+// Decompositions kept for reuse by later Simulators (each holds two n x n matrices).
+constexpr std::size_t kCachedDecompositions = 2;
 
 using SparseMatrix = Eigen::SparseMatrix<double, Eigen::ColMajor, sunindextype>;
 
@@ -135,94 +149,174 @@ void ThrowIfInvalid(bool ok, const std::string& what) {
 
 // ---- Modal decomposition ----------------------------------------------------------------------
 //
-// With A = V Lambda V^-1 (eigenvalues ordered: r real ones, then one representative lambda_j
-// with Im > 0 of each conjugate pair), the real basis
-//   Q = [v_real | 2 Re v_pair | -2 Im v_pair],   P = Q^-1 = [w_real; Re w_pair; Im w_pair]
-// (w the rows of V^-1) gives, for real b,
-//   (I - gamma A)^-1 b = Q S P b,  S: u_i /= (1 - gamma lambda_i) on the real part,
-//   (u_re + i u_im) /= (1 - gamma lambda_j) on each pair,
-// i.e. two real n x n products plus O(n) work for a new gamma.
+// A = Q T Q^-1 with T real block diagonal (engine/eigen_analysis.h ComputeRealEigenBasis: one
+// dgeev). In modal coordinates z = Q^-1 x the system is dz/dt = T z + (Q^-1 B) u,
+// y = (C Q) z + D u: an O(n) right-hand side, and (I - gamma T) w = b is solved block by block,
+//   w_i = d_i b_i + o_i b_partner(i),  d_i = (1 - gamma re_i) / det_i,  o_i = gamma im_i / det_i,
+//   det_i = (1 - gamma re_i)^2 + (gamma im_i)^2
+// (for a real eigenvalue o_i = 0 and d_i = 1 / (1 - gamma lambda_i)). In the physical form
+// (a RootEvent's regimes) the same solve is wrapped as (I - gamma A)^-1 b = Q (I - gamma T)^-1
+// Q^-1 b, with Q^-1 b by the LU of Q.
 struct ModalDecomposition {
-  Eigen::VectorXd real_eigenvalues;
-  Eigen::VectorXcd pair_eigenvalues;   // Im > 0
-  Eigen::MatrixXd basis;                // Q
-  Eigen::MatrixXd inverse_basis;        // P
-  double condition = 0.0;               // ||Q||_1 ||Q^-1||_1
+  Eigen::VectorXd real_parts, imag_parts;   // T
+  std::vector<Eigen::Index> partner;        // the other index of a pair (itself if real)
+  Eigen::MatrixXd basis;                    // Q
+  Eigen::MatrixXd basis_lu;                 // LAPACK dgetrf of Q
+  std::vector<int> pivots;
+  double condition = 0.0;                   // 1-norm estimate (dgecon) of cond(Q)
+  double setup_seconds = 0.0;               // wall time of the decomposition
+
+  // Q^-1 times the columns of `b`, in place (dgetrs).
+  void SolveWithBasis(Eigen::MatrixXd* b) const {
+    const int n = static_cast<int>(basis.rows()), columns = static_cast<int>(b->cols());
+    if (columns == 0) return;
+    int info = 0;
+    const char trans = 'N';
+    dgetrs_(&trans, &n, &columns, basis_lu.data(), &n, pivots.data(), b->data(), &n, &info, 1);
+  }
+  Eigen::VectorXd ToModal(const Eigen::VectorXd& x) const {
+    Eigen::MatrixXd z = x;
+    SolveWithBasis(&z);
+    return z.col(0);
+  }
 };
+
+// LU of Q and its condition estimate: false with the reason when Q is singular or worse
+// conditioned than kMaxModalCondition.
+bool FactorBasis(ModalDecomposition* modal, std::string* refusal) {
+  const int n = static_cast<int>(modal->basis.rows());
+  modal->basis_lu = modal->basis;
+  modal->pivots.resize(static_cast<std::size_t>(n));
+  int info = 0;
+  dgetrf_(&n, &n, modal->basis_lu.data(), &n, modal->pivots.data(), &info);
+  if (info != 0) {
+    *refusal = "cond(V) = inf: A is defective (eigenvectors linearly dependent)";
+    return false;
+  }
+  const char norm = '1';
+  const double basis_norm = modal->basis.cwiseAbs().colwise().sum().maxCoeff();
+  double rcond = 0.0;
+  std::vector<double> work(4 * static_cast<std::size_t>(n));
+  std::vector<int> iwork(static_cast<std::size_t>(n));
+  dgecon_(&norm, &n, modal->basis_lu.data(), &n, &basis_norm, &rcond, work.data(), iwork.data(),
+          &info, 1);
+  modal->condition = rcond > 0.0 ? 1.0 / rcond : std::numeric_limits<double>::infinity();
+  if (std::isfinite(modal->condition) && modal->condition <= kMaxModalCondition) return true;
+  std::ostringstream reason;
+  reason.precision(2);
+  reason << "cond(V) = " << modal->condition << " > " << kMaxModalCondition;
+  *refusal = reason.str();
+  return false;
+}
 
 // Returns nothing (and the reason) when A is defective or its eigenvectors ill-conditioned.
 std::optional<ModalDecomposition> DecomposeModally(const Eigen::MatrixXd& A,
                                                    std::string* refusal) {
-  const Eigen::Index n = A.rows();
-  Eigen::EigenSolver<Eigen::MatrixXd> eigen(A, /*computeEigenvectors=*/true);
-  if (eigen.info() != Eigen::Success) {
-    *refusal = "eigenvalue iteration did not converge";
-    return std::nullopt;
-  }
-  const Eigen::VectorXcd& lambda = eigen.eigenvalues();
-  const Eigen::MatrixXcd& V = eigen.eigenvectors();
-  // Eigen's real Schur form gives exactly real eigenvalues for its 1x1 blocks and exact
-  // conjugate pairs for its 2x2 blocks, so the signs of Im sort them without a tolerance.
-  std::vector<Eigen::Index> real_index, pair_index;
-  for (Eigen::Index i = 0; i < n; ++i) {
-    if (lambda[i].imag() == 0.0) real_index.push_back(i);
-    if (lambda[i].imag() > 0.0) pair_index.push_back(i);
-  }
-  const auto num_real = static_cast<Eigen::Index>(real_index.size());
-  const auto num_pairs = static_cast<Eigen::Index>(pair_index.size());
-  if (num_real + 2 * num_pairs != n) {
-    *refusal = "eigenvalues are not in conjugate pairs";
+  const auto start = std::chrono::steady_clock::now();
+  RealEigenBasis eigen;
+  try {
+    eigen = ComputeRealEigenBasis(A);
+  } catch (const NumericalError& e) {
+    *refusal = e.what();
     return std::nullopt;
   }
   ModalDecomposition modal;
-  modal.real_eigenvalues.resize(num_real);
-  modal.pair_eigenvalues.resize(num_pairs);
-  modal.basis.resize(n, n);
-  for (Eigen::Index i = 0; i < num_real; ++i) {
-    modal.real_eigenvalues[i] = lambda[real_index[i]].real();
-    modal.basis.col(i) = V.col(real_index[i]).real();
+  modal.real_parts = std::move(eigen.real_parts);
+  modal.imag_parts = std::move(eigen.imag_parts);
+  modal.basis = std::move(eigen.basis);
+  const Eigen::Index n = A.rows();
+  modal.partner.resize(static_cast<std::size_t>(n));
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const double im = modal.imag_parts[i];
+    modal.partner[static_cast<std::size_t>(i)] = im > 0.0 ? i + 1 : im < 0.0 ? i - 1 : i;
   }
-  for (Eigen::Index j = 0; j < num_pairs; ++j) {
-    modal.pair_eigenvalues[j] = lambda[pair_index[j]];
-    modal.basis.col(num_real + j) = 2.0 * V.col(pair_index[j]).real();
-    modal.basis.col(num_real + num_pairs + j) = -2.0 * V.col(pair_index[j]).imag();
-  }
-  const Eigen::FullPivLU<Eigen::MatrixXd> lu(modal.basis);
-  if (!lu.isInvertible()) {
-    *refusal = "cond(V) = inf: A is defective (eigenvectors linearly dependent)";
-    return std::nullopt;
-  }
-  modal.inverse_basis = lu.inverse();
-  modal.condition = modal.basis.cwiseAbs().colwise().sum().maxCoeff() *
-                    modal.inverse_basis.cwiseAbs().colwise().sum().maxCoeff();
-  if (!std::isfinite(modal.condition) || modal.condition > kMaxModalCondition) {
-    std::ostringstream reason;
-    reason.precision(2);
-    reason << "cond(V) = " << modal.condition << " > " << kMaxModalCondition;
-    *refusal = reason.str();
-    return std::nullopt;
-  }
+  if (!FactorBasis(&modal, refusal)) return std::nullopt;
+  modal.setup_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return modal;
+}
+
+// The decompositions of the last few matrices, shared by the Simulators of one process: a run's
+// simulations at one flight condition (a gust sweep's responses, a deck's simulations of one
+// fit and speed) decompose A once. Keyed by A's exact entries.
+class DecompositionCache {
+ public:
+  struct Entry {
+    Eigen::MatrixXd matrix;
+    std::shared_ptr<const ModalDecomposition> modal;   // null: refused, with `refusal`
+    std::string refusal;
+  };
+
+  std::shared_ptr<const Entry> Find(const Eigen::MatrixXd& A) {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    for (const auto& entry : entries_)
+      if (entry->matrix.rows() == A.rows() && entry->matrix.cols() == A.cols() &&
+          entry->matrix == A)
+        return entry;
+    return nullptr;
+  }
+
+  void Insert(std::shared_ptr<const Entry> entry) {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    entries_.push_front(std::move(entry));
+    if (entries_.size() > kCachedDecompositions) entries_.pop_back();
+  }
+
+ private:
+  std::mutex mutex_;
+  std::deque<std::shared_ptr<const Entry>> entries_;
+};
+
+DecompositionCache& SharedDecompositions() {
+  static DecompositionCache cache;
+  return cache;
+}
+
+// The decomposition of A, from the cache when A was decomposed before (`reused` says so).
+std::shared_ptr<const DecompositionCache::Entry> DecomposeOnce(const Eigen::MatrixXd& A,
+                                                               bool* reused) {
+  DecompositionCache& cache = SharedDecompositions();
+  if (auto found = cache.Find(A)) {
+    *reused = true;
+    return found;
+  }
+  *reused = false;
+  auto entry = std::make_shared<DecompositionCache::Entry>();
+  entry->matrix = A;
+  if (std::optional<ModalDecomposition> modal = DecomposeModally(A, &entry->refusal))
+    entry->modal = std::make_shared<const ModalDecomposition>(std::move(*modal));
+  cache.Insert(entry);
+  return entry;
 }
 
 // Content of the custom "modal" SUNLinearSolver. It is matrix-embedded: CVODE passes no matrix
 // and never calls setup, and the solver reads the current gamma from CVODE at each solve, so
 // the solution is exact for the gamma of the step (no stale-matrix rescaling needed).
+// `modal_coordinates`: CVODE's state is z (the block solve alone); otherwise x.
 struct ModalSolver {
   const ModalDecomposition* modal = nullptr;
+  bool modal_coordinates = false;
   void* cvode_mem = nullptr;
   double gamma = std::numeric_limits<double>::quiet_NaN();
-  Eigen::VectorXd real_factor;      // 1 / (1 - gamma lambda)
-  Eigen::VectorXcd pair_factor;
-  Eigen::VectorXd work;
+  Eigen::ArrayXd diagonal, off_diagonal;   // d_i, o_i for the current gamma
+  Eigen::MatrixXd work;
   long refreshes = 0;
 
   bool Refresh(double new_gamma) {
     gamma = new_gamma;
     ++refreshes;
-    real_factor = (1.0 - gamma * modal->real_eigenvalues.array()).inverse();
-    pair_factor = (1.0 - gamma * modal->pair_eigenvalues.array()).inverse();
-    return real_factor.allFinite() && pair_factor.allFinite();
+    const Eigen::ArrayXd re = 1.0 - gamma * modal->real_parts.array();
+    const Eigen::ArrayXd im = gamma * modal->imag_parts.array();
+    const Eigen::ArrayXd det = re.square() + im.square();
+    diagonal = re / det;
+    off_diagonal = im / det;
+    return diagonal.allFinite() && off_diagonal.allFinite();
+  }
+
+  void BlockSolve(const double* b, double* w) const {
+    const Eigen::Index n = diagonal.size();
+    for (Eigen::Index i = 0; i < n; ++i)
+      w[i] = diagonal[i] * b[i] + off_diagonal[i] * b[modal->partner[static_cast<std::size_t>(i)]];
   }
 
   int Solve(const double* b, double* x) {
@@ -230,16 +324,15 @@ struct ModalSolver {
     if (CVodeGetCurrentGamma(cvode_mem, &current_gamma) != CV_SUCCESS) return SUNLS_MEM_NULL;
     if (current_gamma != gamma && !Refresh(current_gamma)) return SUNLS_PACKAGE_FAIL_REC;
     const Eigen::Index n = modal->basis.rows();
-    const Eigen::Index r = real_factor.size(), p = pair_factor.size();
-    work.noalias() = modal->inverse_basis * Eigen::Map<const Eigen::VectorXd>(b, n);
-    work.head(r).array() *= real_factor.array();
-    for (Eigen::Index j = 0; j < p; ++j) {
-      const std::complex<double> u =
-          pair_factor[j] * std::complex<double>(work[r + j], work[r + p + j]);
-      work[r + j] = u.real();
-      work[r + p + j] = u.imag();
+    if (modal_coordinates) {
+      BlockSolve(b, x);
+      return SUNLS_SUCCESS;
     }
-    Eigen::Map<Eigen::VectorXd>(x, n).noalias() = modal->basis * work;
+    work = Eigen::Map<const Eigen::VectorXd>(b, n);
+    modal->SolveWithBasis(&work);
+    Eigen::VectorXd w(n);
+    BlockSolve(work.data(), w.data());
+    Eigen::Map<Eigen::VectorXd>(x, n).noalias() = modal->basis * w;
     return SUNLS_SUCCESS;
   }
 };
@@ -284,28 +377,36 @@ LinearSolverPtr MakeModalLinearSolver(ModalSolver* content, SUNContext ctx) {
                                 ModalSetScalingVectors);
 }
 
-// Dense LU of I - gamma A with Eigen (blocked, vectorised): Debian's SUNLinSol_Dense, like the
-// rest of its SUNDIALS build, is compiled without optimisation (with it the 100-state benchmark
-// ran 235x the exact recursion; with this, 41x).
+// Dense LU of I - gamma A with LAPACK (OpenBLAS: blocked, vectorised): Debian's
+// SUNLinSol_Dense, like the rest of its SUNDIALS build, is compiled without optimisation (with
+// it the 100-state benchmark ran 235x the exact recursion; with Eigen's LU, 41x).
 struct DenseLu {
-  Eigen::Index n = 0;
-  Eigen::PartialPivLU<Eigen::MatrixXd> lu;
+  int n = 0;
+  Eigen::MatrixXd lu;
+  std::vector<int> pivots;
 };
 
 extern "C" {
 SUNLinearSolver_Type DenseLuGetType(SUNLinearSolver) { return SUNLINEARSOLVER_DIRECT; }
 int DenseLuSetup(SUNLinearSolver S, SUNMatrix M) {
   auto* self = static_cast<DenseLu*>(S->content);
-  self->lu.compute(Eigen::Map<const Eigen::MatrixXd>(SUNDenseMatrix_Data(M), self->n, self->n));
-  // Partial pivoting meets an exactly zero pivot only for a singular matrix: recoverable, CVODE
-  // retries with a smaller step (a new gamma).
-  return (self->lu.matrixLU().diagonal().array() == 0.0).any() ? SUNLS_LUFACT_FAIL
-                                                               : SUNLS_SUCCESS;
+  self->lu = Eigen::Map<const Eigen::MatrixXd>(SUNDenseMatrix_Data(M), self->n, self->n);
+  self->pivots.resize(static_cast<std::size_t>(self->n));
+  int info = 0;
+  dgetrf_(&self->n, &self->n, self->lu.data(), &self->n, self->pivots.data(), &info);
+  // An exactly zero pivot means a singular matrix: recoverable, CVODE retries with a smaller
+  // step (a new gamma).
+  return info == 0 ? SUNLS_SUCCESS : SUNLS_LUFACT_FAIL;
 }
 int DenseLuSolve(SUNLinearSolver S, SUNMatrix, N_Vector x, N_Vector b, realtype) {
   auto* self = static_cast<DenseLu*>(S->content);
-  Eigen::Map<Eigen::VectorXd>(N_VGetArrayPointer(x), self->n) =
-      self->lu.solve(Eigen::Map<const Eigen::VectorXd>(N_VGetArrayPointer(b), self->n));
+  double* out = N_VGetArrayPointer(x);
+  std::memcpy(out, N_VGetArrayPointer(b), sizeof(double) * static_cast<std::size_t>(self->n));
+  const char trans = 'N';
+  const int one = 1;
+  int info = 0;
+  dgetrs_(&trans, &self->n, &one, self->lu.data(), &self->n, self->pivots.data(), out, &self->n,
+          &info, 1);
   return SUNLS_SUCCESS;
 }
 }
@@ -360,37 +461,128 @@ struct Dynamics {
   StateSpace system;
   Eigen::VectorXd state_offset, output_offset;   // f, e (empty: zero)
   LinearSolverKind kind = LinearSolverKind::kDense;
-  std::string description;
-  std::optional<ModalDecomposition> modal;
+  std::string reason;        // why `kind`, for the description
+  std::string description;   // the kind, the form and the reason (Describe)
+  std::shared_ptr<const ModalDecomposition> modal;
+  bool modal_reused = false;             // the decomposition came from an earlier Simulator
+  Eigen::MatrixXd modal_input, modal_output;   // Q^-1 B and C Q, for modal coordinates
   std::optional<SparseMatrix> sparse_a;   // set when A is sparse: RHS product and KLU
   std::vector<sunindextype> sparse_diagonal;   // position of A(j, j) in sparse_a's values
 };
 
-// Chooses the linear solver for `dynamics.system.A` (kAuto resolution, modal fallback).
-void ChooseLinearSolver(LinearSolverKind requested, Dynamics* dynamics) {
+// The cost model of the choice, in flops. These are estimates made before anything is
+// factored; tools/bench/bench_time_domain.cc measures the real costs. CVODE's BDF takes about
+// one step per output sample on the benchmark's ASE models at rtol 1e-8 (so the expected steps
+// are the output samples), evaluates the right-hand side about 1.3 times per step and refreshes
+// a matrix factorisation every ~10 steps (CVODE's msbp is 20, a step-size change of 30 % forces
+// one sooner).
+constexpr double kEvaluationsPerStep = 1.3;
+constexpr double kStepsPerFactorisation = 10.0;
+// dgeev with right eigenvectors: ~25 n^3 (Golub & Van Loan, real Schur form with Q, then the
+// back-substitution), plus the LU of Q.
+constexpr double kEigenFlopsPerCube = 25.0 + 2.0 / 3.0;
+// KLU on ASE-like sparsity: fill and refactorisation per stored entry (a guess at the
+// sparsity's effect; KLU is only a candidate when A is sparse).
+constexpr double kKluFillFactor = 4.0;
+constexpr double kKluFactorFlopsPerEntry = 40.0;
+
+struct CostEstimate {
+  LinearSolverKind kind;
+  double flops;
+};
+
+// Estimated flops of a whole run with each candidate (set-up + steps x per step + outputs x per
+// output where the forms differ: modal coordinates form x = Q z for every sample).
+std::vector<CostEstimate> EstimateCosts(const StateSpace& system, double density, bool sparse,
+                                        double expected_steps) {
+  const double n = system.num_states(), m = system.num_inputs(), p = system.num_outputs();
+  const double nnz = std::max(density * n * n, n);
+  const double e = kEvaluationsPerStep;
+  std::vector<CostEstimate> costs;
+  const double dense_step = e * 2.0 * n * n + e * 2.0 * n * n +
+                            (2.0 / 3.0) * n * n * n / kStepsPerFactorisation;
+  costs.push_back({LinearSolverKind::kDense, expected_steps * dense_step});
+  if (sparse) {
+    const double klu_step = e * 2.0 * nnz + e * 2.0 * kKluFillFactor * nnz +
+                            kKluFactorFlopsPerEntry * nnz / kStepsPerFactorisation;
+    costs.push_back({LinearSolverKind::kKlu, expected_steps * klu_step});
+  }
+  const double modal_setup = kEigenFlopsPerCube * n * n * n + 2.0 * n * n * (m + p);
+  const double modal_step = e * (4.0 * n + 2.0 * n * m) + e * 3.0 * n;
+  costs.push_back({LinearSolverKind::kModal,
+                   modal_setup + expected_steps * (modal_step + 2.0 * n * n)});
+  std::sort(costs.begin(), costs.end(),
+            [](const CostEstimate& a, const CostEstimate& b) { return a.flops < b.flops; });
+  return costs;
+}
+
+std::string FormatFlops(double flops) {
+  std::ostringstream text;
+  text.precision(2);
+  text << flops << " flop";
+  return text.str();
+}
+
+// The decomposition for d.system.A (cached) and the matrices of modal coordinates; false with
+// the refusal when A has no well-conditioned eigenvector basis.
+bool UseModal(Dynamics* dynamics, std::string* refusal) {
+  Dynamics& d = *dynamics;
+  const auto entry = DecomposeOnce(d.system.A, &d.modal_reused);
+  if (!entry->modal) {
+    *refusal = entry->refusal;
+    return false;
+  }
+  d.modal = entry->modal;
+  d.modal_input = d.system.B;
+  d.modal->SolveWithBasis(&d.modal_input);
+  d.modal_output.noalias() = d.system.C * d.modal->basis;
+  return true;
+}
+
+// kind, form and reason in one line, e.g. "modal coordinates (estimated 2.1e+09 flop against
+// dense 8.4e+10 flop; set-up 0.21 s)".
+void Describe(Dynamics* dynamics, bool physical_form) {
+  Dynamics& d = *dynamics;
+  d.description = KindName(d.kind);
+  if (d.kind == LinearSolverKind::kModal)
+    d.description += physical_form ? " solver in the physical form" : " coordinates";
+  std::string details = d.reason;
+  if (d.modal) {
+    std::ostringstream setup;
+    setup.precision(2);
+    setup << "cond(V) " << d.modal->condition << ", set-up " << d.modal->setup_seconds << " s"
+          << (d.modal_reused ? " (decomposition reused)" : "");
+    details += (details.empty() ? "" : "; ") + setup.str();
+  }
+  if (!details.empty()) d.description += " (" + details + ")";
+}
+
+// Chooses the linear solver for `dynamics.system.A`: the requested one, or under kAuto the
+// cheapest by EstimateCosts; a modal choice whose eigenvectors are refused falls back to the
+// next cheapest (kAuto) or dense.
+void ChooseLinearSolver(LinearSolverKind requested, double expected_steps, Dynamics* dynamics) {
   Dynamics& d = *dynamics;
   const Eigen::MatrixXd& A = d.system.A;
   const double n = static_cast<double>(A.rows());
   const double density = static_cast<double>((A.array() != 0.0).count()) / (n * n);
   const bool sparse = density < kMaxSparseDensity && A.rows() > kMinSparseStates;
   std::string refusal;
-  // A large sparse A goes to KLU without trying the modal form: its O(n^3) decomposition and
-  // two dense n x n products per solve cost 10 to 20 times KLU's sparse LU at 600 to 2400
-  // states (tools/bench/bench_large_models.cc).
-  if (requested == LinearSolverKind::kModal || (requested == LinearSolverKind::kAuto && !sparse)) {
-    d.modal = DecomposeModally(A, &refusal);
-  }
-  if (d.modal) {
-    d.kind = LinearSolverKind::kModal;
-  } else if (requested == LinearSolverKind::kAuto) {
-    d.kind = sparse ? LinearSolverKind::kKlu : LinearSolverKind::kDense;
+  if (requested == LinearSolverKind::kAuto) {
+    const std::vector<CostEstimate> costs = EstimateCosts(d.system, density, sparse, expected_steps);
+    std::size_t pick = 0;
+    if (costs[0].kind == LinearSolverKind::kModal && !UseModal(&d, &refusal)) pick = 1;
+    d.kind = costs[pick].kind;
+    const CostEstimate& other = costs[pick == 0 ? 1 : 0];
+    d.reason = "estimated " + FormatFlops(costs[pick].flops) + " against " +
+               KindName(other.kind) + " " + FormatFlops(other.flops);
   } else if (requested == LinearSolverKind::kModal) {
-    d.kind = LinearSolverKind::kDense;
+    d.kind = UseModal(&d, &refusal) ? LinearSolverKind::kModal : LinearSolverKind::kDense;
+    d.reason = d.kind == LinearSolverKind::kModal ? "requested" : "";
   } else {
     d.kind = requested;
+    d.reason = "requested";
   }
-  d.description = KindName(d.kind);
-  if (!refusal.empty()) d.description += " (modal refused: " + refusal + ")";
+  if (!refusal.empty()) d.reason = "modal refused: " + refusal + (d.reason.empty() ? "" : "; ") + d.reason;
   if (sparse || d.kind == LinearSolverKind::kKlu) {
     d.sparse_a = SparseWithDiagonal(A);
     for (Eigen::Index j = 0; j < A.cols(); ++j) {
@@ -408,7 +600,8 @@ class Integration {
   Integration(const Dynamics& dynamics, const SimulationOptions& options,
               const InputFunction& input, const RootEvent* roots, double t0,
               const Eigen::VectorXd& x0)
-      : dynamics_(&dynamics), input_(input), roots_(roots) {
+      : dynamics_(&dynamics), input_(input), roots_(roots),
+        modal_coordinates_(dynamics.kind == LinearSolverKind::kModal && roots == nullptr) {
     const auto n = static_cast<sunindextype>(dynamics.system.num_states());
     SUNContext ctx = nullptr;
     if (SUNContext_Create(nullptr, &ctx) != 0) throw NumericalError("SUNContext_Create failed");
@@ -416,7 +609,7 @@ class Integration {
     state_.reset(N_VNew_Serial(n, ctx));
     if (!state_) throw NumericalError("CVODE setup failed: N_VNew_Serial returned null");
     InstallOptimisedSerialKernels(state_.get());
-    StateMap() = x0;
+    SetPhysicalState(x0);
     cvode_.reset(CVodeCreate(CV_BDF, ctx));
     if (!cvode_) throw NumericalError("CVODE setup failed: CVodeCreate returned null");
     void* mem = cvode_.get();
@@ -438,16 +631,59 @@ class Integration {
     totals_.linear_solver = dynamics.description;
   }
 
+  // CVODE's state: x, or z = Q^-1 x in modal coordinates.
   Eigen::Map<Eigen::VectorXd> StateMap() {
     return {N_VGetArrayPointer(state_.get()), dynamics_->system.num_states()};
   }
 
-  void SetStopTime(double t_stop) { Check(CVodeSetStopTime(cvode_.get(), t_stop), "CVodeSetStopTime"); }
+  Eigen::VectorXd PhysicalState() {
+    if (modal_coordinates_) return dynamics_->modal->basis * StateMap();
+    return StateMap();
+  }
+
+  void SetPhysicalState(const Eigen::VectorXd& x) {
+    if (modal_coordinates_) {
+      StateMap() = dynamics_->modal->ToModal(x);
+    } else {
+      StateMap() = x;
+    }
+  }
+
+  // y = C x + D u + e of `d` (the current regime) at the current state, and x when wanted: in
+  // modal coordinates y = (C Q) z + D u, and x = Q z only when asked for (x stays empty).
+  void Sample(const Dynamics& d, const Eigen::VectorXd& u, bool want_states, Eigen::VectorXd* x,
+              Eigen::VectorXd* y) {
+    if (modal_coordinates_ && !want_states) {
+      x->resize(0);
+      y->noalias() = d.modal_output * StateMap();
+    } else {
+      // With x at hand, y = C x exactly as in the physical form.
+      *x = modal_coordinates_ ? Eigen::VectorXd(d.modal->basis * StateMap())
+                              : Eigen::VectorXd(StateMap());
+      y->noalias() = d.system.C * *x;
+    }
+    y->noalias() += d.system.D * u;
+    if (d.output_offset.size() > 0) *y += d.output_offset;
+  }
+
+  void SetStopTime(double t_stop) {
+    Check(CVodeSetStopTime(cvode_.get(), t_stop), "CVodeSetStopTime");
+    t_stop_ = t_stop;
+  }
 
   // Advances to t_out (CV_NORMAL: CVODE's own steps, interpolated at t_out); returns the root's
-  // time if CVODE stopped at one first.
+  // time if CVODE stopped at one first. The first step after a (re)start is taken towards the
+  // stop time (CV_ONE_STEP): CVODE sizes an unset first step from the distance to its target,
+  // and aiming at t_stop rather than the first output makes the steps, and so every sample,
+  // independent of output_step (a coarser grid gives exactly a subset of a finer one's rows).
   std::optional<double> AdvanceTo(double t_out) {
     double t_reached = 0.0;
+    if (std::exchange(first_step_pending_, false)) {
+      const int first = CVode(cvode_.get(), t_stop_, state_.get(), &t_reached, CV_ONE_STEP);
+      if (pending_) std::rethrow_exception(std::exchange(pending_, nullptr));
+      if (first < 0) ThrowFailure(first);
+      if (first == CV_ROOT_RETURN) return t_reached;
+    }
     const int flag = CVode(cvode_.get(), t_out, state_.get(), &t_reached, CV_NORMAL);
     if (pending_) std::rethrow_exception(std::exchange(pending_, nullptr));
     if (flag < 0) ThrowFailure(flag);
@@ -467,20 +703,22 @@ class Integration {
   // the restart at order 1 (a regime that BDF integrates exactly, e.g. free flight, lets the
   // step grow without bound; a bounce leaves the state at 0, where atol rules), and CVODE's
   // seven error-test failures per step would not cut it down: CVODE estimates it (init step 0).
-  void Restart(double t, const Eigen::VectorXd& x, const Dynamics& dynamics,
+  // A null x keeps the state (an event that left it unchanged: no round trip through Q).
+  void Restart(double t, const Eigen::VectorXd* x, const Dynamics& dynamics,
                bool keep_step_size) {
     double last_step = 0.0;
     Check(CVodeGetLastStep(cvode_.get(), &last_step), "CVodeGetLastStep");
     Accumulate(&totals_);
     if (&dynamics != dynamics_) {
       dynamics_ = &dynamics;
-      AttachLinearSolver(static_cast<sunindextype>(x.size()));
+      AttachLinearSolver(static_cast<sunindextype>(dynamics.system.num_states()));
       keep_step_size = false;
     }
     if (!keep_step_size) last_step = 0.0;
-    StateMap() = x;
+    if (x) SetPhysicalState(*x);
     Check(CVodeReInit(cvode_.get(), t, state_.get()), "CVodeReInit");
     Check(CVodeSetInitStep(cvode_.get(), last_step), "CVodeSetInitStep");
+    first_step_pending_ = true;
   }
 
   Eigen::VectorXd Input(double t) const {
@@ -513,7 +751,8 @@ class Integration {
     const MatrixPtr previous_matrix = std::move(matrix_);
     switch (dynamics_->kind) {
       case LinearSolverKind::kModal:
-        modal_solver_.modal = &*dynamics_->modal;
+        modal_solver_.modal = dynamics_->modal.get();
+        modal_solver_.modal_coordinates = modal_coordinates_;
         modal_solver_.cvode_mem = mem;
         modal_solver_.gamma = std::numeric_limits<double>::quiet_NaN();   // new eigenvalues
         linear_solver_ = MakeModalLinearSolver(&modal_solver_, ctx);
@@ -533,7 +772,7 @@ class Integration {
       case LinearSolverKind::kAuto:
         matrix_.reset(SUNDenseMatrix(n, n, ctx));
         if (!matrix_) throw NumericalError("CVODE setup failed: SUNDenseMatrix returned null");
-        dense_lu_.n = n;
+        dense_lu_.n = static_cast<int>(n);
         linear_solver_ = MakeDenseLuLinearSolver(&dense_lu_, ctx);
         break;
     }
@@ -589,6 +828,10 @@ class Integration {
       const Eigen::Index n = d.system.num_states();
       Eigen::Map<const Eigen::VectorXd> x(N_VGetArrayPointer(y), n);
       Eigen::Map<Eigen::VectorXd> xdot(N_VGetArrayPointer(ydot), n);
+      if (self->modal_coordinates_) {
+        ModalRhs(d, t, x, xdot, *self);
+        return 0;
+      }
       if (d.sparse_a) {
         xdot.noalias() = *d.sparse_a * x;
       } else {
@@ -601,6 +844,17 @@ class Integration {
       self->pending_ = std::current_exception();
       return -1;   // unrecoverable: CVODE returns, AdvanceTo rethrows
     }
+  }
+
+  // dz/dt = T z + (Q^-1 B) u (T block diagonal: engine/eigen_analysis.h RealEigenBasis).
+  static void ModalRhs(const Dynamics& d, double t, const Eigen::Map<const Eigen::VectorXd>& z,
+                       Eigen::Map<Eigen::VectorXd>& zdot, const Integration& self) {
+    const ModalDecomposition& modal = *d.modal;
+    const Eigen::Index n = z.size();
+    for (Eigen::Index i = 0; i < n; ++i)
+      zdot[i] = modal.real_parts[i] * z[i] +
+                modal.imag_parts[i] * z[modal.partner[static_cast<std::size_t>(i)]];
+    if (d.system.num_inputs() > 0) zdot.noalias() += d.modal_input * self.Input(t);
   }
 
   static int RootFunctions(realtype t, N_Vector y, realtype* gout, void* user_data) {
@@ -655,6 +909,9 @@ class Integration {
   const Dynamics* dynamics_;
   const InputFunction& input_;
   const RootEvent* roots_;
+  const bool modal_coordinates_;   // CVODE integrates z = Q^-1 x (no root events)
+  double t_stop_ = 0.0;
+  bool first_step_pending_ = true;   // see AdvanceTo
   std::vector<int> roots_found_;
   Eigen::VectorXd root_state_, root_values_;
   std::exception_ptr pending_;
@@ -749,7 +1006,8 @@ const Dynamics& Simulator::Impl::RegimeDynamics(long regime) {
   d.system = std::move(affine.system);
   d.state_offset = std::move(affine.state_offset);
   d.output_offset = std::move(affine.output_offset);
-  ChooseLinearSolver(options.linear_solver, &d);
+  ChooseLinearSolver(options.linear_solver, static_cast<double>(NumOutputIntervals()), &d);
+  Describe(&d, /*physical_form=*/true);
   return d;
 }
 
@@ -786,7 +1044,11 @@ class Simulator::Impl::Runner {
       if (at_final) break;
     }
     SolverStatistics stats = integration_->Statistics();
-    for (const Dynamics* d : used_) stats.jac_evals += d->kind == LinearSolverKind::kModal ? 1 : 0;
+    for (const Dynamics* d : used_) {
+      if (d->kind != LinearSolverKind::kModal) continue;
+      ++stats.jac_evals;
+      if (!d->modal_reused) stats.setup_seconds += d->modal->setup_seconds;
+    }
     stats.root_events = root_events_;
     stats.periodic_instants = periodic_instants_;
     stats.regimes = static_cast<long>(used_.size());
@@ -823,11 +1085,9 @@ class Simulator::Impl::Runner {
   }
 
   void Emit(double t) {
-    const Eigen::VectorXd state = integration_->StateMap();
     const Eigen::VectorXd u = integration_->Input(t);
-    Eigen::VectorXd y = current_->system.C * state + current_->system.D * u;
-    if (current_->output_offset.size() > 0) y += current_->output_offset;
-    sink_.Append(t, state, y);
+    integration_->Sample(*current_, u, wants_states_, &sample_x_, &sample_y_);
+    sink_.Append(t, sample_x_, sample_y_);
   }
 
   // Integrates to t_stop, emitting the outputs before it and handling the roots on the way;
@@ -854,10 +1114,10 @@ class Simulator::Impl::Runner {
   }
 
   void HandleRoot(double t_root, double t_stop) {
-    Eigen::VectorXd x = integration_->StateMap();
+    Eigen::VectorXd x = integration_->PhysicalState();
     const bool switched = DecideRegime(t_root, x, integration_->RootsFound());
-    if (switched || x != integration_->StateMap()) {
-      integration_->Restart(t_root, x, *current_, /*keep_step_size=*/false);
+    if (switched || x != integration_->PhysicalState()) {
+      integration_->Restart(t_root, &x, *current_, /*keep_step_size=*/false);
       integration_->SetStopTime(t_stop);
     }
     // An output instant that coincides with the root shows the values after it.
@@ -868,18 +1128,19 @@ class Simulator::Impl::Runner {
   // At t_stop: the root found there (if any), then the periodic events, then the regime once
   // more; one restart for all of them.
   void HandleStop(double t_stop, bool at_final, bool root_at_stop) {
-    Eigen::VectorXd x = integration_->StateMap();
+    Eigen::VectorXd x = integration_->PhysicalState();
+    const Eigen::VectorXd before = x;
     const bool root_restart =
-        root_at_stop && (DecideRegime(t_stop, x, integration_->RootsFound()) ||
-                         x != integration_->StateMap());
+        root_at_stop && (DecideRegime(t_stop, x, integration_->RootsFound()) || x != before);
     bool restart = root_restart;
     if (ApplyEvents(t_stop, x)) {
       DecideRegime(t_stop, x, no_crossing_);
       restart = true;
     }
-    if (restart && at_final) integration_->StateMap() = x;
+    const Eigen::VectorXd* moved = x != before ? &x : nullptr;
+    if (restart && at_final && moved) integration_->SetPhysicalState(x);
     if (restart && !at_final)
-      integration_->Restart(t_stop, x, *current_, /*keep_step_size=*/!root_restart);
+      integration_->Restart(t_stop, moved, *current_, /*keep_step_size=*/!root_restart);
     if (j_ <= last_output_ && impl_.OutputInstant(j_) <= t_stop + impl_.time_tolerance) {
       Emit(impl_.OutputInstant(j_));
       ++j_;
@@ -896,6 +1157,8 @@ class Simulator::Impl::Runner {
   std::optional<Integration> integration_;
   ChatteringGuard chattering_;
   const Eigen::Index last_output_;
+  const bool wants_states_ = sink_.needs_states();
+  Eigen::VectorXd sample_x_, sample_y_;   // reused by Emit
   Eigen::Index j_ = 1;   // the next output instant
   long periodic_instants_ = 0, root_events_ = 0;
 };
@@ -930,7 +1193,9 @@ Simulator::Simulator(StateSpace system, SimulationOptions options)
   impl_->time_tolerance =
       64.0 * std::numeric_limits<double>::epsilon() *
       std::max({std::abs(o.t_start), std::abs(o.t_final), o.output_step});
-  ChooseLinearSolver(options.linear_solver, &impl_->base);
+  ChooseLinearSolver(options.linear_solver, static_cast<double>(impl_->NumOutputIntervals()),
+                     &impl_->base);
+  Describe(&impl_->base, /*physical_form=*/false);
   const SimulationOptions& checked = impl_->options;
   const double span = checked.t_final - checked.t_start;
   for (const double t : checked.input_breakpoints_s) {
@@ -960,6 +1225,7 @@ void Simulator::SetRootEvent(RootEvent event) {
   ThrowIfInvalid(static_cast<bool>(event.functions), "root event has no functions callback");
   ThrowIfInvalid(static_cast<bool>(event.update), "root event has no update function");
   impl_->roots = std::move(event);
+  Describe(&impl_->base, /*physical_form=*/true);   // root functions read x: no modal coordinates
 }
 
 const std::string& Simulator::linear_solver_description() const { return impl_->base.description; }

@@ -16,10 +16,19 @@
 
 namespace adam {
 
-// kModal: A = V Lambda V^-1 once, then (I - gamma A) x = b costs two real n x n products for any
-// gamma (no refactorisation when CVODE changes its step). kKlu: sparse LU (SuiteSparse).
-// kAuto: KLU if A is sparse (density < 10 % and n > 200), else modal if A is diagonalisable
-// with cond(V) <= kMaxModalCondition, else dense.
+// kModal: A = Q T Q^-1 once (T real block diagonal, 2 x 2 blocks for complex pairs, from one
+// LAPACK dgeev; engine/eigen_analysis.h RealEigenBasis). Without root events CVODE integrates
+// the modal coordinates z = Q^-1 x: dz/dt = T z + (Q^-1 B) u, y = (C Q) z + D u, an O(n)
+// right-hand side and a block-diagonal solve of (I - gamma T) for any gamma; x = Q z is formed
+// only for a sink that needs_states(). With root events (whose functions read x) the physical
+// form is kept and (I - gamma A)^-1 b = Q (I - gamma T)^-1 Q^-1 b. Refused (dense instead, the
+// reason in the description) when the condition estimate of Q exceeds kMaxModalCondition or Q
+// is singular (a defective A). kKlu: sparse LU (SuiteSparse). kDense: LAPACK LU.
+// kAuto: the cheapest by an estimate of the whole run's flops (set-up plus expected steps times
+// the per-step cost; simulator.cc EstimateCosts), KLU being a candidate only when A is sparse
+// (density < 10 % and n > 200); a refused modal choice falls to the next cheapest. The
+// decomposition of a matrix is kept for the next Simulators of the process (the last two
+// matrices), so the simulations of one run at one flight condition decompose it once.
 enum class LinearSolverKind { kAuto, kDense, kKlu, kModal };
 // "auto", "dense", "klu", "modal" (the names of the deck and the benchmarks).
 const char* ToString(LinearSolverKind kind);
@@ -53,7 +62,9 @@ struct SolverStatistics {
   long steps = 0, rhs_evals = 0, jac_evals = 0, linear_setups = 0, error_test_failures = 0;
   long nonlinear_iterations = 0, nonlinear_convergence_failures = 0;
   long root_events = 0, periodic_instants = 0, regimes = 0;
-  std::string linear_solver;   // the solver actually used (in the initial regime)
+  std::string linear_solver;   // the solver actually used (in the initial regime), and why
+  double setup_seconds = 0.0;  // wall time of the modal decompositions made for this run
+                               // (0 when reused from an earlier Simulator, or not modal)
 };
 
 // Receives every output sample in time order; outputs/ implements one that streams to HDF5.
@@ -61,6 +72,9 @@ class OutputSink {
  public:
   virtual ~OutputSink() = default;
   virtual void Append(double t, const Eigen::VectorXd& x, const Eigen::VectorXd& y) = 0;
+  // False when the sink ignores x: the simulator may then pass an empty x and skip forming the
+  // physical state (an n x n product per sample in modal coordinates).
+  virtual bool needs_states() const { return true; }
 };
 
 using InputFunction = std::function<Eigen::VectorXd(double t)>;
@@ -157,8 +171,9 @@ class Simulator {
   // functions or no update, or is the second.
   void SetRootEvent(RootEvent event);
 
-  // The solver Run will use, after kAuto resolution and any fallback, with the reason,
-  // e.g. "dense (modal refused: cond(V) = 3.1e+12 > 1e+08)".
+  // The solver Run will use, after kAuto resolution and any fallback, with the form and the
+  // reason, e.g. "dense (modal refused: cond(V) = 3.1e+12 > 1e+08)", "modal coordinates
+  // (estimated 2.1e+09 flop against dense 8.4e+10 flop; cond(V) 3e+02, set-up 0.21 s)".
   const std::string& linear_solver_description() const;
   LinearSolverKind linear_solver() const;
 

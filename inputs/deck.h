@@ -123,6 +123,11 @@ struct SimulationSpec {
   std::vector<ElementSpec> nonlinear;     // elements at loop cuts (closed loop, analog)
   std::vector<GustSpec> gusts;            // discrete gusts and turbulence
   std::vector<NoiseSpec> sensor_noise;    // noise at loop cuts (closed loop)
+  // The time-history columns written (states and outputs by name; empty: all), each with the
+  // deck position of its name, "file:line:col", for the error when the simulated system has no
+  // such column (known only once the system is built).
+  std::vector<std::string> written_columns, written_column_positions;
+  int deflate_level = 0;                  // 0: uncompressed; 1..9 deflate
 };
 
 // Peak and trough of each output of 1-cosine gust responses over a range of gradient lengths

@@ -1343,6 +1343,28 @@ ElementSpec ReadElement(const YamlEntry& item) {
   return element;
 }
 
+// `outputs` (distinct column names, checked against the system when it is built) and
+// `compression` (a deflate level).
+void ReadHistoryWriting(const YamlMap& map, SimulationSpec* simulation) {
+  if (std::optional<YamlEntry> columns = map.Optional("outputs")) {
+    for (const YamlEntry& item : columns->AsSequence()) {
+      const std::string name = item.AsString();
+      CheckNewName(item, name, simulation->written_columns, columns->key());
+      simulation->written_columns.push_back(name);
+      simulation->written_column_positions.push_back(item.Position());
+    }
+    if (simulation->written_columns.empty()) {
+      columns->FailExpected("at least one state or output name (leave the key out for all)");
+    }
+  }
+  if (std::optional<YamlEntry> compression = map.Optional("compression")) {
+    simulation->deflate_level = compression->AsInt();
+    if (simulation->deflate_level < 0 || simulation->deflate_level > 9) {
+      compression->FailExpected("a deflate level in 0..9 (0: uncompressed)");
+    }
+  }
+}
+
 SimulationSpec ReadSimulation(const YamlMap& map, const Deck& deck) {
   const std::optional<FlutterSpec>& flutter = deck.flutter;
   SimulationSpec simulation;
@@ -1440,6 +1462,7 @@ SimulationSpec ReadSimulation(const YamlMap& map, const Deck& deck) {
   if (std::optional<YamlEntry> noise = map.Optional("sensor_noise")) {
     simulation.sensor_noise = ReadSensorNoise(*noise, deck, simulation.closed_loop);
   }
+  ReadHistoryWriting(map, &simulation);
   return simulation;
 }
 
@@ -2270,7 +2293,7 @@ const std::vector<std::string> kSimulationKeys = {
     "name", "fit", "velocity", "flutter_fraction", "flutter_crossing", "density", "duration",
     "output_step", "rtol",
     "atol", "linear_solver", "hybrid_method", "initial_conditions", "closed_loop", "inputs",
-    "nonlinear", "gusts", "sensor_noise"};
+    "nonlinear", "gusts", "sensor_noise", "outputs", "compression"};
 // A gust sweep shares a simulation's keys for its flight condition and integration.
 const std::vector<std::string> kGustSweepKeys = {
     "name", "fit", "velocity", "flutter_fraction", "flutter_crossing", "density", "duration",

@@ -531,6 +531,13 @@ void WriteSimulation(std::ostream& out, const SimulationSpec& simulation, bool h
   for (const GustSpec& gust : simulation.gusts) WriteGust(out, gust);
   if (!simulation.sensor_noise.empty()) out << "      sensor_noise:\n";
   for (const NoiseSpec& noise : simulation.sensor_noise) WriteNoise(out, noise);
+  if (simulation.deflate_level > 0) out << "      compression: " << simulation.deflate_level << "\n";
+  if (!simulation.written_columns.empty()) {
+    out << "      outputs: [";
+    for (std::size_t i = 0; i < simulation.written_columns.size(); ++i)
+      out << (i > 0 ? ", " : "") << Quote(simulation.written_columns[i]);
+    out << "]\n";
+  }
   if (simulation.initial_conditions.empty()) return;
   out << "      initial_conditions:\n";
   for (const InitialCondition& condition : simulation.initial_conditions) {

@@ -24,7 +24,7 @@ namespace {
 // the one buffered block (and HDF5's chunk cache) stays around a megabyte for wide models.
 constexpr int kMaxChunkRows = 1024;
 constexpr std::size_t kTargetChunkBytes = std::size_t{1} << 20;
-constexpr unsigned kDeflateLevel = 4;
+constexpr int kMaxDeflateLevel = 9;
 constexpr char kNondimensional[] = "1";
 
 using RowMajorMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
@@ -799,7 +799,7 @@ void WriteBode(const Location& at, const FrequencyResponse& response) {
 
 // An extendible rows x columns dataset (1-D when columns == 0 is not wanted: see `one_d`).
 Handle CreateExtendible(const Location& at, const std::string& name, hsize_t columns, bool one_d,
-                        hsize_t chunk_rows) {
+                        hsize_t chunk_rows, int deflate_level) {
   const std::string what = "create dataset " + at.Child(name);
   const int rank = one_d ? 1 : 2;
   // The column dimension is unlimited too so that a zero-column dataset can still be chunked.
@@ -809,8 +809,11 @@ Handle CreateExtendible(const Location& at, const std::string& name, hsize_t col
   Handle space = Checked(H5Screate_simple(rank, dims, max_dims), H5Sclose, at.file, what);
   Handle properties = Checked(H5Pcreate(H5P_DATASET_CREATE), H5Pclose, at.file, what);
   CheckStatus(H5Pset_chunk(properties.get(), rank, chunk), at.file, what);
-  CheckStatus(H5Pset_shuffle(properties.get()), at.file, what);
-  CheckStatus(H5Pset_deflate(properties.get(), kDeflateLevel), at.file, what);
+  if (deflate_level > 0) {
+    CheckStatus(H5Pset_shuffle(properties.get()), at.file, what);
+    CheckStatus(H5Pset_deflate(properties.get(), static_cast<unsigned>(deflate_level)), at.file,
+                what);
+  }
   return Checked(H5Dcreate2(at.id, name.c_str(), H5T_IEEE_F64LE, space.get(), H5P_DEFAULT,
                             properties.get(), H5P_DEFAULT),
                  H5Dclose, at.file, what);
@@ -843,6 +846,43 @@ void CheckColumnLabels(const std::string& simulation, const std::string& what,
     throw std::invalid_argument("result file: simulation '" + simulation + "': " +
                                 std::to_string(names.size()) + " " + what + " names but " +
                                 std::to_string(units.size()) + " " + what + " units");
+  }
+}
+
+void GatherColumns(const Eigen::VectorXd& row, const std::vector<Eigen::Index>& columns,
+                   double* to) {
+  for (const Eigen::Index c : columns) *to++ = row[c];
+}
+
+// The positions in `names` of the selected columns among them (all when nothing is selected),
+// in the order of `names`.
+std::vector<Eigen::Index> SelectedColumns(const std::vector<std::string>& names,
+                                          const std::vector<std::string>& selected) {
+  std::vector<Eigen::Index> columns;
+  for (std::size_t c = 0; c < names.size(); ++c) {
+    if (selected.empty() ||
+        std::find(selected.begin(), selected.end(), names[c]) != selected.end())
+      columns.push_back(static_cast<Eigen::Index>(c));
+  }
+  return columns;
+}
+
+std::vector<std::string> Pick(const std::vector<std::string>& all,
+                              const std::vector<Eigen::Index>& columns) {
+  std::vector<std::string> picked;
+  for (const Eigen::Index c : columns) picked.push_back(all[static_cast<std::size_t>(c)]);
+  return picked;
+}
+
+void CheckSelection(const TimeHistorySpec& spec) {
+  if (const std::optional<UnknownColumn> unknown = FindUnknownColumn(spec)) {
+    throw std::invalid_argument("result file: simulation '" + spec.name + "': " +
+                                unknown->message);
+  }
+  if (spec.deflate_level < 0 || spec.deflate_level > kMaxDeflateLevel) {
+    throw std::invalid_argument("result file: simulation '" + spec.name +
+                                "': deflate_level must be in 0..9; found " +
+                                std::to_string(spec.deflate_level));
   }
 }
 
@@ -1435,11 +1475,29 @@ void ResultFile::Commit(bool analyses_failed) {
 
 // ---- TimeHistoryWriter ---------------------------------------------------------------------
 
+std::optional<UnknownColumn> FindUnknownColumn(const TimeHistorySpec& spec) {
+  const auto among = [](const std::vector<std::string>& names, const std::string& name) {
+    return std::find(names.begin(), names.end(), name) != names.end();
+  };
+  for (std::size_t i = 0; i < spec.selected_columns.size(); ++i) {
+    const std::string& name = spec.selected_columns[i];
+    if (among(spec.state_names, name) || among(spec.output_names, name)) continue;
+    std::string known;
+    for (const auto* names : {&spec.state_names, &spec.output_names})
+      for (const std::string& n : *names) known += (known.empty() ? "" : ", ") + n;
+    return UnknownColumn{i, "selected column '" + name + "' is neither a state nor an output; "
+                            "expected one of " + known};
+  }
+  return std::nullopt;
+}
+
 struct TimeHistoryWriter::Impl {
   std::string file, group_path;
   std::shared_ptr<int> open_streams;
   Handle group, time, states, outputs;
   hsize_t num_states = 0, num_outputs = 0, chunk_rows = 0, flush_interval_rows = 0;
+  // The written columns of x and y (all when the spec selects none).
+  std::vector<Eigen::Index> state_columns, output_columns;
   std::vector<double> time_buffer, state_buffer, output_buffer;  // row-major blocks
   hsize_t buffered = 0, rows_in_file = 0, rows_flushed = 0;
   bool finished = false;
@@ -1464,9 +1522,9 @@ struct TimeHistoryWriter::Impl {
     AppendRows(time.get(), file, group_path + "/time", true, rows_in_file, buffered, 1,
                time_buffer.data());
     AppendRows(states.get(), file, group_path + "/states", false, rows_in_file, buffered,
-               num_states, state_buffer.data());
+               state_columns.size(), state_buffer.data());
     AppendRows(outputs.get(), file, group_path + "/outputs", false, rows_in_file, buffered,
-               num_outputs, output_buffer.data());
+               output_columns.size(), output_buffer.data());
     rows_in_file += buffered;
     buffered = 0;
   }
@@ -1485,8 +1543,9 @@ void TimeHistoryWriter::Append(double t, const Eigen::VectorXd& x, const Eigen::
   if (w.finished) {
     throw std::invalid_argument("TimeHistoryWriter " + w.group_path + ": Append after Finish");
   }
-  if (static_cast<hsize_t>(x.size()) != w.num_states ||
-      static_cast<hsize_t>(y.size()) != w.num_outputs) {
+  const bool state_ok = static_cast<hsize_t>(x.size()) == w.num_states ||
+                        (x.size() == 0 && w.state_columns.empty());
+  if (!state_ok || static_cast<hsize_t>(y.size()) != w.num_outputs) {
     throw std::invalid_argument("TimeHistoryWriter " + w.group_path + ": got x of size " +
                                 std::to_string(x.size()) + " and y of size " +
                                 std::to_string(y.size()) + ", expected " +
@@ -1495,8 +1554,8 @@ void TimeHistoryWriter::Append(double t, const Eigen::VectorXd& x, const Eigen::
   }
   const hsize_t row = w.buffered;
   w.time_buffer[row] = t;
-  std::copy(x.data(), x.data() + x.size(), w.state_buffer.begin() + row * w.num_states);
-  std::copy(y.data(), y.data() + y.size(), w.output_buffer.begin() + row * w.num_outputs);
+  GatherColumns(x, w.state_columns, w.state_buffer.data() + row * w.state_columns.size());
+  GatherColumns(y, w.output_columns, w.output_buffer.data() + row * w.output_columns.size());
   ++w.buffered;
   if (w.buffered == w.chunk_rows || w.FlushDue()) {
     QuietHdf5 quiet;
@@ -1523,6 +1582,7 @@ void TimeHistoryWriter::Finish(const SolverStatistics& statistics) {
   WriteIntegerAttribute(at, "solver_nonlinear_convergence_failures",
                         statistics.nonlinear_convergence_failures);
   WriteStringAttribute(at, "linear_solver", statistics.linear_solver);
+  WriteQuantityAttribute(at, "solver_setup_time", statistics.setup_seconds, "s");
   RewriteIntegerAttribute(at, "complete", 1);
   w.time.Reset();
   w.states.Reset();
@@ -1532,6 +1592,8 @@ void TimeHistoryWriter::Finish(const SolverStatistics& statistics) {
   w.finished = true;
   --*w.open_streams;
 }
+
+bool TimeHistoryWriter::needs_states() const { return !impl_->state_columns.empty(); }
 
 long TimeHistoryWriter::rows_written() const {
   return static_cast<long>(impl_->rows_in_file + impl_->buffered);
@@ -1551,6 +1613,7 @@ TimeHistoryWriter ResultFile::StartTimeHistory(const TimeHistorySpec& spec) {
                                 "': flush_interval_rows must be > 0; found " +
                                 std::to_string(spec.flush_interval_rows));
   }
+  CheckSelection(spec);
   const UnitSystem& units = impl_->units;
   auto w = std::make_unique<TimeHistoryWriter::Impl>();
   w->open_streams = impl_->open_streams;
@@ -1560,15 +1623,18 @@ TimeHistoryWriter ResultFile::StartTimeHistory(const TimeHistorySpec& spec) {
   w->num_states = spec.state_names.size();
   w->num_outputs = spec.output_names.size();
   w->flush_interval_rows = static_cast<hsize_t>(spec.flush_interval_rows);
-  const std::size_t widest = std::max<std::size_t>({w->num_states, w->num_outputs, 1});
+  w->state_columns = SelectedColumns(spec.state_names, spec.selected_columns);
+  w->output_columns = SelectedColumns(spec.output_names, spec.selected_columns);
+  const std::size_t widest =
+      std::max<std::size_t>({w->state_columns.size(), w->output_columns.size(), 1});
   // A flush in the middle of a chunk writes it compressed, and the next flush compresses it
   // again: an interval shorter than a chunk gets chunks of one interval instead.
   w->chunk_rows = std::min(static_cast<hsize_t>(std::clamp<std::size_t>(
                                kTargetChunkBytes / (sizeof(double) * widest), 1, kMaxChunkRows)),
                            w->flush_interval_rows);
   w->time_buffer.resize(w->chunk_rows);
-  w->state_buffer.resize(w->chunk_rows * w->num_states);
-  w->output_buffer.resize(w->chunk_rows * w->num_outputs);
+  w->state_buffer.resize(w->chunk_rows * w->state_columns.size());
+  w->output_buffer.resize(w->chunk_rows * w->output_columns.size());
 
   Handle simulations = OpenOrCreateGroup(impl_->Root(), "simulations");
   w->group = Checked(H5Gcreate2(simulations.get(), spec.name.c_str(), H5P_DEFAULT, H5P_DEFAULT,
@@ -1582,18 +1648,23 @@ TimeHistoryWriter ResultFile::StartTimeHistory(const TimeHistorySpec& spec) {
   WriteIntegerAttribute(at, "chunk_rows", static_cast<long long>(w->chunk_rows));
   WriteIntegerAttribute(at, "flush_interval_rows", spec.flush_interval_rows);
   WriteIntegerAttribute(at, "rows_flushed", 0);
+  WriteIntegerAttribute(at, "deflate_level", spec.deflate_level);
+  WriteIntegerAttribute(at, "columns_selected", spec.selected_columns.empty() ? 0 : 1);
 
-  w->time = CreateExtendible(at, "time", 1, true, w->chunk_rows);
+  w->time = CreateExtendible(at, "time", 1, true, w->chunk_rows, spec.deflate_level);
   WriteStringAttribute({w->time.get(), w->file, at.Child("time")}, "unit", units.time);
-  w->states = CreateExtendible(at, "states", w->num_states, false, w->chunk_rows);
-  w->outputs = CreateExtendible(at, "outputs", w->num_outputs, false, w->chunk_rows);
+  w->states = CreateExtendible(at, "states", w->state_columns.size(), false, w->chunk_rows,
+                               spec.deflate_level);
+  w->outputs = CreateExtendible(at, "outputs", w->output_columns.size(), false, w->chunk_rows,
+                                spec.deflate_level);
   const struct {
     hid_t id;
     const char* name;
-    const std::vector<std::string>& names;
-    const std::vector<std::string>& units;
-  } tables[] = {{w->states.get(), "states", spec.state_names, spec.state_units},
-                {w->outputs.get(), "outputs", spec.output_names, spec.output_units}};
+    std::vector<std::string> names, units;
+  } tables[] = {{w->states.get(), "states", Pick(spec.state_names, w->state_columns),
+                 Pick(spec.state_units, w->state_columns)},
+                {w->outputs.get(), "outputs", Pick(spec.output_names, w->output_columns),
+                 Pick(spec.output_units, w->output_columns)}};
   for (const auto& table : tables) {
     const Location dataset{table.id, w->file, at.Child(table.name)};
     WriteStringAttribute(dataset, "unit", CommonUnit(table.units));

@@ -36,6 +36,7 @@
 // Failures of the HDF5 library throw OutputError (a std::runtime_error) naming the file, the object and
 // HDF5's own message; inconsistent arguments throw std::invalid_argument with the sizes.
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -94,6 +95,13 @@ struct TimeHistorySpec {
   // A run killed at any instant keeps the rows up to the last multiple of this: it loses fewer
   // than flush_interval_rows rows. Must be > 0.
   long flush_interval_rows = kDefaultFlushIntervalRows;
+  // The columns written, by name among state_names and output_names (empty: all of them); the
+  // datasets keep the order of state_names and output_names. Appended rows still carry every
+  // column: the selection is the file's, so that a tee beside the writer sees whole rows.
+  std::vector<std::string> selected_columns;
+  // Deflate level 1..9 (after the shuffle filter), or 0 for none, the default: at level 4 the
+  // compression cost 5 to 6 times the integration itself (issue 18, 102 and 600 states).
+  int deflate_level = 0;
 };
 
 // What a frequency response is, for the attributes of /frequency_responses/<name>.
@@ -109,10 +117,18 @@ struct FrequencyResponseInfo {
 
 class ResultFile;
 
+// The first name of spec.selected_columns that is neither a state nor an output: its index and
+// a message naming it and listing the known names.
+struct UnknownColumn {
+  std::size_t index = 0;
+  std::string message;
+};
+std::optional<UnknownColumn> FindUnknownColumn(const TimeHistorySpec& spec);
 
-// Streams simulation samples into /simulations/<name>: rows are buffered one chunk at a time
-// and appended to extendible, chunked, deflate-compressed datasets, so the writer holds at most
-// one chunk of rows however long the run. Every spec.flush_interval_rows rows it also writes
+// Streams simulation samples into /simulations/<name>: rows are buffered one chunk (about a
+// megabyte) at a time and appended as one hyperslab per chunk to extendible, chunked datasets
+// (deflate-compressed only when spec.deflate_level > 0), so the writer holds at most one chunk
+// of rows however long the run. Every spec.flush_interval_rows rows it also writes
 // the rows it holds (a partial chunk, when the interval is not a multiple of the chunk: that
 // chunk is compressed again when it fills, so choose a multiple; an interval shorter than the
 // chunk shortens the chunk to it), sets the group's attribute rows_flushed and flushes the
@@ -130,8 +146,10 @@ class TimeHistoryWriter : public OutputSink {
   TimeHistoryWriter& operator=(TimeHistoryWriter&&) noexcept;
   ~TimeHistoryWriter() override;
 
-  // Throws std::invalid_argument if x or y has the wrong size, or after Finish().
+  // Throws std::invalid_argument if x or y has the wrong size, or after Finish(). Without a
+  // selected state (needs_states() false) x may also be empty.
   void Append(double t, const Eigen::VectorXd& x, const Eigen::VectorXd& y) override;
+  bool needs_states() const override;
 
   // Writes the buffered rows and the solver statistics, sets complete = 1 and closes the
   // datasets. Appending afterwards is an error.
@@ -231,7 +249,8 @@ class ResultFile {
   // Creates /simulations/<spec.name> and flushes the file, so that everything written before
   // the (long) simulation is on disk when it starts. The writer shares the open file; Commit()
   // requires every writer to have been finished. Throws std::invalid_argument if
-  // spec.flush_interval_rows <= 0.
+  // spec.flush_interval_rows <= 0, spec.deflate_level is outside 0..9, or a selected column is
+  // not among the names (the message lists them).
   TimeHistoryWriter StartTimeHistory(const TimeHistorySpec& spec);
 
   // /fit_search: one row per order tried (order, aerodynamic states, worst relative crossing

@@ -18,8 +18,9 @@ foreach(bench_source ${ADAM_BENCHMARKS})
   target_link_libraries(${bench_name} PRIVATE adam_models)
   add_dependencies(benchmarks ${bench_name})
 endforeach()
-# The streaming benchmark writes result files.
+# The streaming and time-domain benchmarks write result files.
 target_link_libraries(bench_streaming PRIVATE adam_outputs)
+target_link_libraries(bench_time_domain PRIVATE adam_outputs)
 # The fit benchmark reads the shipped decks.
 target_link_libraries(bench_fits PRIVATE adam_inputs)
 target_compile_definitions(bench_fits PRIVATE ADAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

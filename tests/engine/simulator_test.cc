@@ -161,6 +161,32 @@ TEST(Simulator, OutputsExactlyOnTheRequestedGrid) {
     EXPECT_EQ(rec.t[k], 0.3 + static_cast<double>(k) * 0.1) << "k = " << k;
 }
 
+// CVODE's steps do not depend on the output grid (outputs are interpolated, and the first step
+// aims at the stop time): doubling output_step gives exactly every other row, bit for bit, in
+// the physical and the modal form alike.
+TEST(Simulator, CoarserOutputStepGivesExactlyEveryOtherRow) {
+  for (const LinearSolverKind kind : {LinearSolverKind::kDense, LinearSolverKind::kModal}) {
+    SimulationOptions options;
+    options.t_final = 2.0;
+    options.linear_solver = kind;
+    const InputFunction input = [](double t) { return Eigen::VectorXd::Constant(1, std::sin(7 * t)); };
+    const auto run = [&](double output_step) {
+      options.output_step = output_step;
+      Recording rec;
+      SimulateLti(CoupledOscillators(), Eigen::Vector4d(0.01, 0, 0, 0.2), input, options, rec);
+      return rec;
+    };
+    const Recording fine = run(0.01), coarse = run(0.02);
+    ASSERT_EQ(fine.t.size(), 201u);
+    ASSERT_EQ(coarse.t.size(), 101u);
+    for (std::size_t j = 0; j < coarse.t.size(); ++j) {
+      EXPECT_EQ(coarse.t[j], fine.t[2 * j]);
+      EXPECT_EQ(coarse.x[j], fine.x[2 * j]) << ToString(kind) << " row " << j;
+      EXPECT_EQ(coarse.y[j], fine.y[2 * j]) << ToString(kind) << " row " << j;
+    }
+  }
+}
+
 // A lag dx/dt = -x + u with a unit step at t_s = 0.3137 (between outputs): with the step as a
 // breakpoint CVODE stops there, x(t) = 1 - e^-(t - t_s) after it, and no step straddles it.
 TEST(Simulator, InputBreakpointStopsCvodeAtTheJump) {
@@ -189,11 +215,147 @@ TEST(Simulator, InputBreakpointStopsCvodeAtTheJump) {
   EXPECT_LT(worst, kGlobalErrorFactor * (options.rtol + options.atol));
 }
 
-TEST(Simulator, AutoPicksModalForADiagonalisableSystem) {
+// The cost estimate decides: over many output samples the modal set-up is amortised and the
+// O(n) stepping wins; for a single output interval the set-up alone exceeds the dense run.
+TEST(Simulator, AutoPicksModalCoordinatesWhenTheSetUpIsAmortised) {
   SimulationOptions options;
+  options.t_final = 100.0;
   Simulator dut(CoupledOscillators(), options);
   EXPECT_EQ(dut.linear_solver(), LinearSolverKind::kModal);
-  EXPECT_EQ(dut.linear_solver_description(), "modal");
+  EXPECT_EQ(dut.linear_solver_description().rfind("modal coordinates (estimated ", 0), 0u)
+      << dut.linear_solver_description();
+  EXPECT_NE(dut.linear_solver_description().find(" against dense "), std::string::npos);
+  options.output_step = options.t_final;
+  Simulator few(CoupledOscillators(), options);
+  EXPECT_EQ(few.linear_solver(), LinearSolverKind::kDense) << few.linear_solver_description();
+  EXPECT_EQ(few.linear_solver_description().rfind("dense (estimated ", 0), 0u)
+      << few.linear_solver_description();
+}
+
+// Records y only and says so: in modal coordinates x = Q z is then never formed.
+struct OutputsOnly : OutputSink {
+  std::vector<double> t;
+  std::vector<Eigen::VectorXd> y;
+  long nonempty_states = 0;
+  bool needs_states() const override { return false; }
+  void Append(double time, const Eigen::VectorXd& x, const Eigen::VectorXd& out) override {
+    t.push_back(time);
+    y.push_back(out);
+    nonempty_states += x.size() > 0 ? 1 : 0;
+  }
+};
+
+// q'' + 2 zeta w q' + w^2 q = u with a unit step at t = 0 from rest has the closed form
+//   q(t) = (1 - e^(-zeta w t) (cos(w_d t) + zeta w / w_d sin(w_d t))) / w^2,
+// w_d = w sqrt(1 - zeta^2). Integrated in modal coordinates (a single 2 x 2 block), the output
+// meets the closed form to the global bound of the tolerances (kGlobalErrorFactor), and agrees
+// with the dense path to the sum of both bounds.
+TEST(Simulator, ModalCoordinatesMeetTheClosedFormOfAStepDrivenOscillator) {
+  const double w = 2 * kPi * 2.3, zeta = 0.03, wd = w * std::sqrt(1 - zeta * zeta);
+  StateSpace sys;
+  sys.A = (Eigen::Matrix2d() << 0, 1, -w * w, -2 * zeta * w).finished();
+  sys.B = Eigen::Vector2d(0, 1);
+  sys.C = Eigen::RowVector2d(1, 0);
+  sys.D = Eigen::MatrixXd::Zero(1, 1);
+  SimulationOptions options;
+  options.t_final = 3.0;
+  options.output_step = 0.01;
+  options.rtol = 1e-9;
+  options.atol = 1e-14;
+  options.linear_solver = LinearSolverKind::kModal;
+  const InputFunction step = [](double) { return Eigen::VectorXd::Ones(1); };
+  Simulator dut(sys, options);
+  ASSERT_EQ(dut.linear_solver_description().rfind("modal coordinates (requested; cond(V) ", 0),
+            0u)
+      << dut.linear_solver_description();
+  OutputsOnly modal;
+  dut.Run(Eigen::Vector2d::Zero(), step, modal);
+  EXPECT_EQ(modal.nonempty_states, 0);
+  options.linear_solver = LinearSolverKind::kDense;
+  OutputsOnly dense;
+  SimulateLti(sys, Eigen::Vector2d::Zero(), step, options, dense);
+  ASSERT_EQ(modal.t.size(), 301u);
+  ASSERT_EQ(dense.t.size(), modal.t.size());
+  // CVODE weighs the error of each modal coordinate, a mix of q and q', so the bound follows the
+  // largest state component: |q'| = e^(-zeta w t) |sin(w_d t)| / w_d <= 1 / w_d (> |q| here).
+  const double largest_state = 1.0 / wd;
+  const double bound = kGlobalErrorFactor * (options.rtol * largest_state + options.atol);
+  double worst_exact = 0.0, worst_dense = 0.0;
+  for (std::size_t k = 0; k < modal.t.size(); ++k) {
+    const double t = modal.t[k];
+    const double exact =
+        (1 - std::exp(-zeta * w * t) * (std::cos(wd * t) + zeta * w / wd * std::sin(wd * t))) /
+        (w * w);
+    worst_exact = std::max(worst_exact, std::abs(modal.y[k][0] - exact));
+    worst_dense = std::max(worst_dense, std::abs(modal.y[k][0] - dense.y[k][0]));
+  }
+  EXPECT_LT(worst_exact, bound);
+  EXPECT_LT(worst_dense, 2 * bound);
+}
+
+// A second Simulator on the same matrix takes the decomposition of the first: no set-up time,
+// and the description says so. (A matrix no other test uses, so the first one decomposes.)
+TEST(Simulator, ModalDecompositionIsReusedForTheSameMatrix) {
+  StateSpace sys = CoupledOscillators();
+  sys.A(3, 0) += 0.123456789;
+  SimulationOptions options;
+  options.t_final = 0.1;
+  options.linear_solver = LinearSolverKind::kModal;
+  Recording first_samples, second_samples;
+  Simulator first(sys, options);
+  const SolverStatistics first_stats = first.Run(Eigen::Vector4d(1, 0, 0, 0), nullptr, first_samples);
+  Simulator second(sys, options);
+  const SolverStatistics second_stats =
+      second.Run(Eigen::Vector4d(1, 0, 0, 0), nullptr, second_samples);
+  EXPECT_EQ(first.linear_solver_description().find("reused"), std::string::npos);
+  EXPECT_NE(second.linear_solver_description().find("(decomposition reused)"), std::string::npos)
+      << second.linear_solver_description();
+  EXPECT_GT(first_stats.setup_seconds, 0.0);
+  EXPECT_EQ(second_stats.setup_seconds, 0.0);
+  EXPECT_EQ(second_samples.y, first_samples.y);   // the same arithmetic
+}
+
+// [[-1, 1], [d, -1]] has eigenvalues -1 +- sqrt(d) with eigenvectors (1, +-sqrt(d)): a Jordan
+// block perturbed by d = 1e-20, so cond(V) ~ 2 / sqrt(d) = 2e10 > kMaxModalCondition. Beside
+// it 10 damped oscillators (22 states), so that over a long run kAuto estimates the modal
+// form cheapest and tries it. The form is refused, the reason given, and the physical form
+// meets e^(A t) x0 = e^-t (t, 1, 0, ...) for x0 = (0, 1, 0, ...) (to O(sqrt(d) t)).
+TEST(Simulator, NearDefectiveMatrixFallsBackToThePhysicalFormWithTheReason) {
+  constexpr int kOscillators = 10;
+  const int n = 2 + 2 * kOscillators;
+  StateSpace sys;
+  sys.A = Eigen::MatrixXd::Zero(n, n);
+  sys.A.topLeftCorner(2, 2) << -1, 1, 1e-20, -1;
+  for (int i = 0; i < kOscillators; ++i) {
+    const double w = 1.0 + i;
+    sys.A.block(2 + 2 * i, 2 + 2 * i, 2, 2) << 0, 1, -w * w, -0.1 * w;
+  }
+  sys.B = Eigen::MatrixXd::Zero(n, 0);
+  sys.C = Eigen::MatrixXd::Identity(n, n);
+  sys.D = Eigen::MatrixXd::Zero(n, 0);
+  SimulationOptions options;
+  options.t_final = 100.0;
+  options.rtol = 1e-9;
+  options.atol = 1e-14;
+  for (const LinearSolverKind requested : {LinearSolverKind::kAuto, LinearSolverKind::kModal}) {
+    options.linear_solver = requested;
+    Simulator dut(sys, options);
+    EXPECT_EQ(dut.linear_solver(), LinearSolverKind::kDense) << dut.linear_solver_description();
+    EXPECT_NE(dut.linear_solver_description().find("modal refused: cond(V) = "),
+              std::string::npos)
+        << dut.linear_solver_description();
+  }
+  options.t_final = 5.0;
+  options.output_step = 0.05;
+  Recording rec;
+  SimulateLti(sys, Eigen::VectorXd::Unit(n, 1), nullptr, options, rec);
+  double worst = 0.0;
+  for (std::size_t k = 0; k < rec.t.size(); ++k) {
+    const double t = rec.t[k];
+    worst = std::max({worst, std::abs(rec.x[k][0] - t * std::exp(-t)),
+                      std::abs(rec.x[k][1] - std::exp(-t)), rec.x[k].tail(n - 2).cwiseAbs().maxCoeff()});
+  }
+  EXPECT_LT(worst, kGlobalErrorFactor * (options.rtol * 1.0 + options.atol));
 }
 
 // Double integrator: a Jordan block, no eigenvector basis.
@@ -270,7 +432,7 @@ TEST(Simulator, AutoPrefersKluToModalForALargeSparseDiagonalisableSystem) {
   sys.C = Eigen::MatrixXd::Identity(n, n);
   sys.D = Eigen::MatrixXd::Zero(n, 0);
   SimulationOptions options;
-  EXPECT_EQ(Simulator(sys, options).linear_solver_description(), "klu");
+  EXPECT_EQ(Simulator(sys, options).linear_solver(), LinearSolverKind::kKlu);
   options.linear_solver = LinearSolverKind::kModal;
   EXPECT_EQ(Simulator(sys, options).linear_solver(), LinearSolverKind::kModal);
 }

@@ -260,6 +260,8 @@ Deck MakeDeck() {
   below.initial_conditions = {{"alpha", M_PI / 180.0, 0.0}, {"h/b", 0.0, -1.0 / 3.0}};
   below.closed_loop = true;
   below.hybrid_method = HybridMethod::kCvode;
+  below.written_columns = {"q:alpha", "plant.q:h/b"};
+  below.deflate_level = 2;
   Excitation doublet;
   doublet.kind = ExcitationKind::kDoublet;
   doublet.amplitude = 0.01;
@@ -588,6 +590,8 @@ TEST_F(DeckWriterTest, ReadBackGivesTheSameDeckBitForBit) {
     EXPECT_EQ(y.linear_solver, x.linear_solver);
     EXPECT_EQ(y.closed_loop, x.closed_loop);
     EXPECT_EQ(y.hybrid_method, x.hybrid_method);
+    EXPECT_EQ(y.written_columns, x.written_columns);
+    EXPECT_EQ(y.deflate_level, x.deflate_level);
     ASSERT_EQ(y.inputs.size(), x.inputs.size());
     for (size_t i = 0; i < x.inputs.size(); ++i) {
       EXPECT_EQ(y.inputs[i].signal, x.inputs[i].signal);

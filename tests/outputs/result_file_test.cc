@@ -914,7 +914,9 @@ TEST(TimeHistoryWriter, StreamsManyChunksExactlyIntoCompressedChunks) {
   long rows = 0;
   {
     ResultFile file(path, UnitSystem{});
-    TimeHistoryWriter dut = file.StartTimeHistory(sample::MakeHistorySpec("long"));
+    TimeHistorySpec spec = sample::MakeHistorySpec("long");
+    spec.deflate_level = 4;
+    TimeHistoryWriter dut = file.StartTimeHistory(spec);
     ASSERT_EQ(dut.chunk_rows(), 1024);
     rows = kChunks * dut.chunk_rows() + 17;  // a partial last chunk too
     for (long r = 0; r < rows; ++r) {
@@ -943,6 +945,102 @@ TEST(TimeHistoryWriter, StreamsManyChunksExactlyIntoCompressedChunks) {
   H5Pclose(properties);
   H5Dclose(dataset);
   fs::remove(path);
+}
+
+int FilterCount(const Reader& reader, const std::string& dataset_path) {
+  const hid_t dataset = reader.OpenDataset(dataset_path);
+  const hid_t properties = H5Dget_create_plist(dataset);
+  const int count = H5Pget_nfilters(properties);
+  H5Pclose(properties);
+  H5Dclose(dataset);
+  return count;
+}
+
+// Without a deflate level the datasets carry no filter, and the group says level 0.
+TEST(TimeHistoryWriter, WritesUncompressedByDefault) {
+  const std::string path = TestPath("uncompressed");
+  {
+    ResultFile file(path, UnitSystem{});
+    TimeHistoryWriter dut = file.StartTimeHistory(sample::MakeHistorySpec("plain"));
+    for (long r = 0; r < 10; ++r)
+      dut.Append(sample::SampleTime(r), sample::SampleState(r), sample::SampleOutput(r));
+    dut.Finish(sample::MakeStatistics());
+    file.Commit();
+  }
+  const Reader reader(path);
+  ExpectSampleRows(reader, "/simulations/plain", 10);
+  for (const char* name : {"time", "states", "outputs"})
+    EXPECT_EQ(FilterCount(reader, std::string("/simulations/plain/") + name), 0) << name;
+  EXPECT_EQ(reader.IntegerAttribute("/simulations/plain", "deflate_level"), 0);
+  fs::remove(path);
+}
+
+// A selection writes exactly the named columns of the full rows, in the spec's order (not the
+// selection's), with their names and units; the writer then needs no states when none is named.
+TEST(TimeHistoryWriter, SelectedColumnsAreExactlyThoseOfTheFullRows) {
+  const std::string path = TestPath("selected");
+  constexpr long kRows = 2500;   // several chunks
+  {
+    ResultFile file(path, UnitSystem{});
+    TimeHistorySpec spec = sample::MakeHistorySpec("some");
+    spec.selected_columns = {"counter", "lift", "h/b"};
+    TimeHistoryWriter some = file.StartTimeHistory(spec);
+    spec.name = "outputs_only";
+    spec.selected_columns = {"lift"};
+    TimeHistoryWriter outputs_only = file.StartTimeHistory(spec);
+    EXPECT_TRUE(some.needs_states());
+    EXPECT_FALSE(outputs_only.needs_states());
+    for (long r = 0; r < kRows; ++r) {
+      some.Append(sample::SampleTime(r), sample::SampleState(r), sample::SampleOutput(r));
+      outputs_only.Append(sample::SampleTime(r), Eigen::VectorXd(), sample::SampleOutput(r));
+    }
+    some.Finish(sample::MakeStatistics());
+    outputs_only.Finish(sample::MakeStatistics());
+    file.Commit();
+  }
+  const Reader reader(path);
+  const Array states = reader.Doubles("/simulations/some/states");
+  ASSERT_EQ(states.dims, (std::vector<hsize_t>{kRows, 2}));
+  EXPECT_EQ(reader.StringsAttribute("/simulations/some/states", "column_names"),
+            (std::vector<std::string>{"h/b", "counter"}));
+  EXPECT_EQ(reader.StringsAttribute("/simulations/some/states", "column_units"),
+            (std::vector<std::string>{"1", "1"}));
+  const Array outputs = reader.Doubles("/simulations/outputs_only/outputs");
+  ASSERT_EQ(outputs.dims, (std::vector<hsize_t>{kRows, 1}));
+  EXPECT_EQ(reader.Doubles("/simulations/outputs_only/states").dims,
+            (std::vector<hsize_t>{kRows, 0}));
+  long mismatches = 0;
+  for (long r = 0; r < kRows; ++r) {
+    const Eigen::VectorXd x = sample::SampleState(r);
+    mismatches += states.values[2 * r] != x(0);
+    mismatches += states.values[2 * r + 1] != x(2);
+    mismatches += outputs.values[r] != sample::SampleOutput(r)(0);
+  }
+  EXPECT_EQ(mismatches, 0);
+  EXPECT_EQ(reader.IntegerAttribute("/simulations/some", "columns_selected"), 1);
+  fs::remove(path);
+}
+
+TEST(TimeHistoryWriter, RejectsAnUnknownColumnOrDeflateLevelNamingThem) {
+  ResultFile file(TestPath("bad-selection"), UnitSystem{});
+  TimeHistorySpec spec = sample::MakeHistorySpec("run");
+  spec.selected_columns = {"lift", "drag"};
+  const std::optional<UnknownColumn> unknown = FindUnknownColumn(spec);
+  ASSERT_TRUE(unknown.has_value());
+  EXPECT_EQ(unknown->index, 1u);
+  EXPECT_EQ(unknown->message, "selected column 'drag' is neither a state nor an output; expected "
+                              "one of h/b, alpha, counter, lift");
+  EXPECT_THROW(file.StartTimeHistory(spec), std::invalid_argument);
+  spec.selected_columns.clear();
+  spec.deflate_level = 10;
+  try {
+    file.StartTimeHistory(spec);
+    FAIL() << "accepted deflate level 10";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("deflate_level must be in 0..9; found 10"),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 TEST(TimeHistoryWriter, WideModelsGetShorterChunks) {

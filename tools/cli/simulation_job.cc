@@ -27,6 +27,7 @@
 #include "models/pk_method.h"
 #include "models/closed_loop_analysis.h"
 #include "models/velocity_root_locus.h"
+#include "inputs/input_error.h"
 #include "outputs/result_file.h"
 #include "outputs/summary.h"
 #include "tools/cli/job_steps.h"
@@ -167,6 +168,7 @@ class IdentificationTee : public OutputSink {
       : file_(file), num_coordinates_(num_coordinates), free_after_s_(free_after_s),
         gusts_(gusts) {}
 
+  bool needs_states() const override { return file_.needs_states(); }
   void Append(double t, const Eigen::VectorXd& x, const Eigen::VectorXd& y) override {
     if (gusts_.names.empty()) {
       file_.Append(t, x, y);
@@ -399,6 +401,15 @@ SimulationOptions ToSimulationOptions(const SimulationSpec& spec) {
   return options;
 }
 
+// The deck's `outputs` names against the columns of the system simulated, which exist only once
+// it is built: an unknown one fails at its position in the deck.
+void CheckWrittenColumns(const SimulationSpec& spec, const TimeHistorySpec& history) {
+  if (const std::optional<UnknownColumn> unknown = FindUnknownColumn(history)) {
+    throw InputError(spec.written_column_positions[unknown->index] + ": simulations '" +
+                     spec.name + "'.outputs: " + unknown->message);
+  }
+}
+
 TimeHistorySpec HistoryOf(const SimulationSpec& spec, const std::string& fit, double velocity,
                           double density, const StateSpace& system,
                           const std::vector<std::string>& output_names,
@@ -412,6 +423,9 @@ TimeHistorySpec HistoryOf(const SimulationSpec& spec, const std::string& fit, do
   history.state_units = UnitsOf(system.state_names, plant);
   history.output_names = output_names;
   history.output_units = UnitsOf(output_names, plant);
+  history.deflate_level = spec.deflate_level;
+  history.selected_columns = spec.written_columns;
+  CheckWrittenColumns(spec, history);
   return history;
 }
 
@@ -556,6 +570,7 @@ StateSpace LinearSystem(const Deck& deck, const SimulationSpec& spec, const JobF
 class RecordingTee : public OutputSink {
  public:
   RecordingTee(OutputSink& file, double settle_s) : file_(file), settle_s_(settle_s) {}
+  bool needs_states() const override { return file_.needs_states(); }
   void Append(double t, const Eigen::VectorXd& x, const Eigen::VectorXd& y) override {
     file_.Append(t, x, y);
     if (t >= settle_s_) rows_.push_back(y);
