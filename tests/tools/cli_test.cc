@@ -5,6 +5,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -282,6 +283,30 @@ TEST_F(CliTest, UsageErrorsExitWithTwo) {
   EXPECT_EQ(RunAdam("run --frobnicate a.yaml", dir_).exit_code, 2);
   EXPECT_EQ(RunAdam("--help", dir_).exit_code, 0);
   EXPECT_EQ(RunAdam("flutter --help", dir_).exit_code, 0);
+}
+
+// A simulation's `outputs` can only be checked once its system is built: an unknown name fails
+// that simulation (exit 1) with the name's position in the deck.
+TEST_F(CliTest, UnknownWrittenColumnFailsTheSimulationAtItsPosition) {
+  ASSERT_EQ(RunAdam("generate typical-section --preset hodges-pierce --v-count 30 -o hp.yaml", dir_)
+                .exit_code,
+            0);
+  std::string text = ReadText(dir_ / "hp.yaml");
+  const std::string anchor = "      hybrid_method: auto\n";
+  const auto at = text.find(anchor);
+  ASSERT_NE(at, std::string::npos) << text;
+  text.insert(at + anchor.size(), "      outputs: [nonsense]\n");
+  std::ofstream(dir_ / "bad_columns.yaml") << text;
+  const std::size_t line = 1 + std::count(text.begin(), text.begin() + at + anchor.size(), '\n');
+  const CommandResult run = RunAdam("run bad_columns.yaml -o bad.h5", dir_);
+  EXPECT_EQ(run.exit_code, 1) << run.output;
+  EXPECT_NE(run.output.find("bad_columns.yaml:" + std::to_string(line) + ":17: simulations '"),
+            std::string::npos)
+      << run.output;
+  EXPECT_NE(run.output.find("'.outputs: selected column 'nonsense' is neither a state nor an "
+                            "output; expected one of "),
+            std::string::npos)
+      << run.output;
 }
 
 TEST_F(CliTest, MissingDeckExitsWithTwoAndNamesIt) {

@@ -23,9 +23,10 @@
 // (set-up included), the steps and the max error of the outputs relative to max |y_exact|.
 // The modal "floor" is the one-off decomposition (the Simulator's set-up) plus its stepping.
 //
-// Writing: the auto run again into a result file (outputs only, all columns, and all columns
-// deflate-compressed at level 4, the former default), the share being
-// (time with file - time into memory) / time with file.
+// Writing: the auto run again (set-up included, best of 3) into a result file (outputs only, all
+// columns, and all columns deflate-compressed at level 4, the former default) and into memory,
+// the share being (time with file - time into memory) / time with file. With all columns the
+// modal path also forms x = Q z for every sample, counted as writing.
 #include <sys/stat.h>
 
 #include <algorithm>
@@ -258,22 +259,31 @@ adam::TimeHistorySpec HistorySpec(const adam::StateSpace& plant, bool outputs_on
   return spec;
 }
 
-// Seconds of the auto run at the first rtol into a result file.
-double RunIntoFile(const adam::StateSpace& plant, const adam::SimulationOptions& options,
-                   const std::string& path, bool outputs_only, int deflate) {
-  return BestOf(1, [&] {
+constexpr int kWritingRepetitions = 3;
+
+// CPU seconds of the auto run at the first rtol (Simulator set-up included) into a result file,
+// or with `path` empty into memory; best of kWritingRepetitions.
+double RunInto(const adam::StateSpace& plant, const adam::SimulationOptions& options,
+               const std::string& path, bool outputs_only, int deflate) {
+  return BestOf(kWritingRepetitions, [&] {
+           const Eigen::VectorXd x0 = Eigen::VectorXd::Zero(plant.num_states());
+           if (path.empty()) {
+             OutputStore store;
+             store.y.resize(plant.num_outputs(), NumOutputs(options.t_final));
+             adam::Simulator(plant, options).Run(x0, kInput, store);
+             return;
+           }
            adam::ResultFile file(path, adam::UnitSystem{});
            adam::TimeHistoryWriter writer =
                file.StartTimeHistory(HistorySpec(plant, outputs_only, deflate));
            adam::Simulator dut(plant, options);
-           writer.Finish(dut.Run(Eigen::VectorXd::Zero(plant.num_states()), kInput, writer));
+           writer.Finish(dut.Run(x0, kInput, writer));
            file.Commit();
          })
       .cpu_s;
 }
 
-void PrintWriting(const adam::StateSpace& plant, const Arguments& args, double scale,
-                  const Row& in_memory) {
+void PrintWriting(const adam::StateSpace& plant, const Arguments& args, double scale) {
   const adam::SimulationOptions options = Options(args, args.rtols[0], "auto", scale);
   const std::string path = args.directory + "/bench_time_domain.h5";
   const struct {
@@ -281,9 +291,9 @@ void PrintWriting(const adam::StateSpace& plant, const Arguments& args, double s
     bool outputs_only;
     int deflate;
   } cases[] = {{"outputs only", true, 0}, {"all columns", false, 0}, {"all, deflate 4", false, 4}};
-  const double memory = in_memory.setup.cpu_s + in_memory.run.cpu_s;
+  const double memory = RunInto(plant, options, "", true, 0);
   for (const auto& c : cases) {
-    const double with_file = RunIntoFile(plant, options, path, c.outputs_only, c.deflate);
+    const double with_file = RunInto(plant, options, path, c.outputs_only, c.deflate);
     struct stat info {};
     stat(path.c_str(), &info);
     std::printf("  writing (%s): run with file %.3f s, into memory %.3f s: writing %.1f %% of the "
@@ -315,12 +325,10 @@ void BenchmarkSize(int requested_states, const Arguments& args, std::mt19937& rn
               (zoh - exact).cwiseAbs().maxCoeff() / scale, scale);
   std::printf("  %-6s %7s %8s %8s %8s %8s %8s %7s %9s  %s\n", "solver", "rtol", "setup_s",
               "run_s", "total_s", "x_zohrun", "x_exact", "steps", "max_err", "used");
-  std::optional<Row> first_auto;
   for (const double rtol : args.rtols) {
     for (const std::string& name : args.solvers) {
       if ((name == "dense" || name == "klu") && n > args.max_dense_states) continue;
       const Row row = RunCvode(plant, name, rtol, exact, scale, args);
-      if (name == "auto" && !first_auto) first_auto = row;
       const double total = row.setup.cpu_s + row.run.cpu_s;
       std::printf("  %-6s %7.0e %8.3f %8.3f %8.3f %8.2f %8.2f %7ld %9.2e  %s\n", name.c_str(),
                   rtol, row.setup.cpu_s, row.run.cpu_s, total, row.run.cpu_s / zoh_run.cpu_s,
@@ -331,7 +339,8 @@ void BenchmarkSize(int requested_states, const Arguments& args, std::mt19937& rn
   std::printf("  (x_zohrun: run / zoh run %.3f s; x_exact: total / exact total %.3f s; zoh total "
               "%.3f s)\n",
               zoh_run.cpu_s, exact_total, zoh_total);
-  if (first_auto) PrintWriting(plant, args, scale, *first_auto);
+  if (std::find(args.solvers.begin(), args.solvers.end(), "auto") != args.solvers.end())
+    PrintWriting(plant, args, scale);
 }
 
 }  // namespace
