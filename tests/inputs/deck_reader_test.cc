@@ -218,7 +218,7 @@ TEST_F(DeckReaderTest, ReadsTheHistoryWritingKeysWithThePositionsOfTheNames) {
   EXPECT_EQ(simulation.written_columns, (std::vector<std::string>{"q:h/b", "alpha"}));
   // Checked against the system only when it is built (tools/cli), at these positions.
   EXPECT_EQ(simulation.written_column_positions,
-            (std::vector<std::string>{DeckPath() + ":77:80", DeckPath() + ":77:89"}));
+            (std::vector<std::string>{DeckPath() + ":21:80", DeckPath() + ":21:89"}));
   EXPECT_EQ(simulation.deflate_level, 3);
   EXPECT_EQ(Read(kValidDeck).simulations[0].deflate_level, 0);
   EXPECT_TRUE(Read(kValidDeck).simulations[0].written_columns.empty());
@@ -226,13 +226,13 @@ TEST_F(DeckReaderTest, ReadsTheHistoryWritingKeysWithThePositionsOfTheNames) {
 
 TEST_F(DeckReaderTest, RejectsBadHistoryWritingKeysAtTheirPositions) {
   EXPECT_EQ(ErrorOf(Edit("duration: 0.5", "duration: 0.5, compression: 12")),
-            At(77, 83) + "analyses.simulations[0].compression must be a deflate level in 0..9 "
+            At(21, 83) + "analyses.simulations[0].compression must be a deflate level in 0..9 "
                          "(0: uncompressed); found '12'");
   EXPECT_EQ(ErrorOf(Edit("duration: 0.5", "duration: 0.5, outputs: []")),
-            At(77, 79) + "analyses.simulations[0].outputs must be at least one state or output "
+            At(21, 79) + "analyses.simulations[0].outputs must be at least one state or output "
                          "name (leave the key out for all); found a sequence of 0 items");
   EXPECT_EQ(ErrorOf(Edit("duration: 0.5", "duration: 0.5, outputs: [q, q]")),
-            At(77, 83) + "analyses.simulations[0].outputs[1] 'q' is already used by "
+            At(21, 83) + "analyses.simulations[0].outputs[1] 'q' is already used by "
                          "analyses.simulations[0].outputs[0]");
 }
 

@@ -4,6 +4,7 @@
 //
 //   bench_time_domain [states=102,600,2400] [t_final_s=10] [rtols=1e-8,1e-10]
 //                     [solvers=auto,modal,dense,klu] [max_dense_states=600] [directory=/tmp]
+//                     [dump=0]
 //
 // Model: a dense-coupled modal ASE plant with Roger lags (issue 18's case). N modes, natural
 // frequencies log-spaced over 2..60 Hz, 1-2 % structural damping, and dense aerodynamic
@@ -27,12 +28,17 @@
 // columns, and all columns deflate-compressed at level 4, the former default) and into memory,
 // the share being (time with file - time into memory) / time with file. With all columns the
 // modal path also forms x = Q z for every sample, counted as writing.
+//
+// dump=1 also writes A, B, C and the exact outputs as raw column-major doubles
+// (<directory>/td_<n>_{A,B,C,y}.bin), so that another integrator (scipy's LSODA, say) can be
+// timed on the very same model and scored against the same exact solution.
 #include <sys/stat.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <fstream>
 #include <optional>
 #include <random>
 #include <sstream>
@@ -65,6 +71,7 @@ struct Arguments {
   std::vector<std::string> solvers = {"auto", "modal", "dense", "klu"};
   int max_dense_states = 600;
   std::string directory = "/tmp";
+  bool dump = false;
 };
 
 std::vector<std::string> SplitList(const std::string& text) {
@@ -88,6 +95,7 @@ std::optional<Arguments> ParseArguments(int argc, char** argv) {
   if (argc > 4) args.solvers = SplitList(argv[4]);
   if (argc > 5) args.max_dense_states = std::atoi(argv[5]);
   if (argc > 6) args.directory = argv[6];
+  if (argc > 7) args.dump = std::atoi(argv[7]) != 0;
   for (const int n : args.states)
     if (n < kStatesPerMode) return std::nullopt;
   for (const double rtol : args.rtols)
@@ -304,6 +312,12 @@ void PrintWriting(const adam::StateSpace& plant, const Arguments& args, double s
   std::remove(path.c_str());
 }
 
+void Dump(const std::string& path, const Eigen::MatrixXd& m) {
+  std::ofstream(path, std::ios::binary)
+      .write(reinterpret_cast<const char*>(m.data()),
+             static_cast<std::streamsize>(sizeof(double) * static_cast<std::size_t>(m.size())));
+}
+
 void BenchmarkSize(int requested_states, const Arguments& args, std::mt19937& rng) {
   const int modes = std::max(1, requested_states / kStatesPerMode);
   const adam::StateSpace plant = MakePlant(modes, rng);
@@ -317,6 +331,13 @@ void BenchmarkSize(int requested_states, const Arguments& args, std::mt19937& rn
   const Timing exact_run = BestOf(1, [&] { Propagate(plant, r, true, exact); });
   const Timing zoh_run = BestOf(1, [&] { Propagate(plant, r, false, zoh); });
   const double scale = exact.cwiseAbs().maxCoeff();
+  if (args.dump) {
+    const std::string stem = args.directory + "/td_" + std::to_string(n) + "_";
+    Dump(stem + "A.bin", plant.A);
+    Dump(stem + "B.bin", plant.B);
+    Dump(stem + "C.bin", plant.C);
+    Dump(stem + "y.bin", exact);
+  }
   const double zoh_total = r.zoh_setup.cpu_s + zoh_run.cpu_s;
   const double exact_total = r.exact_setup.cpu_s + exact_run.cpu_s;
   std::printf("  exact (exosystem): set-up %.3f s + run %.3f s; zoh: set-up %.3f s + run %.3f s, "
@@ -325,9 +346,13 @@ void BenchmarkSize(int requested_states, const Arguments& args, std::mt19937& rn
               (zoh - exact).cwiseAbs().maxCoeff() / scale, scale);
   std::printf("  %-6s %7s %8s %8s %8s %8s %8s %7s %9s  %s\n", "solver", "rtol", "setup_s",
               "run_s", "total_s", "x_zohrun", "x_exact", "steps", "max_err", "used");
+  // KLU only where auto would consider it (engine/simulator.h: density < 10 %).
+  const bool dense_coupling =
+      static_cast<double>((plant.A.array() != 0.0).count()) > 0.1 * static_cast<double>(plant.A.size());
   for (const double rtol : args.rtols) {
     for (const std::string& name : args.solvers) {
       if ((name == "dense" || name == "klu") && n > args.max_dense_states) continue;
+      if (name == "klu" && dense_coupling) continue;   // a sparse LU of a full matrix
       const Row row = RunCvode(plant, name, rtol, exact, scale, args);
       const double total = row.setup.cpu_s + row.run.cpu_s;
       std::printf("  %-6s %7.0e %8.3f %8.3f %8.3f %8.2f %8.2f %7ld %9.2e  %s\n", name.c_str(),
@@ -352,7 +377,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr,
                  "usage: %s [states=102,600,2400 (each >= 6)] [t_final_s=10 (> 0.15)] "
                  "[rtols=1e-8,1e-10] [solvers=auto,modal,dense,klu] [max_dense_states=600] "
-                 "[directory=/tmp]\n",
+                 "[directory=/tmp] [dump=0]\n",
                  argv[0]);
     return 2;
   }
