@@ -318,8 +318,10 @@ void Dump(const std::string& path, const Eigen::MatrixXd& m) {
              static_cast<std::streamsize>(sizeof(double) * static_cast<std::size_t>(m.size())));
 }
 
-void BenchmarkSize(int requested_states, const Arguments& args, std::mt19937& rng) {
+// The model of a size is the same whichever sizes run before it (its own seed).
+void BenchmarkSize(int requested_states, const Arguments& args) {
   const int modes = std::max(1, requested_states / kStatesPerMode);
+  std::mt19937 rng(20261221 + modes);
   const adam::StateSpace plant = MakePlant(modes, rng);
   const int n = plant.num_states();
   const double growth = adam::ComputeEigenvalues(plant.A).real().maxCoeff();
@@ -381,9 +383,8 @@ int main(int argc, char** argv) {
                  argv[0]);
     return 2;
   }
-  std::mt19937 rng(20261221);
   std::printf("1-cos pulse %.2f s at %.2f s, outputs every %.3g s, CPU seconds\n", kPulseLength,
               kPulseStart, kOutputStep);
-  for (const int states : args->states) BenchmarkSize(states, *args, rng);
+  for (const int states : args->states) BenchmarkSize(states, *args);
   return 0;
 }
