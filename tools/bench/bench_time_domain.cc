@@ -22,7 +22,8 @@
 //    O(h) wrong for a pulse, but the speed floor of a time-stepped LTI model.
 // Each CVODE row gives set-up and run CPU seconds, ratios to the zoh run and to the exact run
 // (set-up included), the steps and the max error of the outputs relative to max |y_exact|.
-// The modal "floor" is the one-off decomposition (the Simulator's set-up) plus its stepping.
+// The modal "floor" is one dgeev (timed alone) plus the modal stepping; the Simulator's set-up
+// adds the LU and condition estimate of Q and the projections Q^-1 B, C Q.
 //
 // Writing: the auto run again (set-up included, best of 3) into a result file (outputs only, all
 // columns, and all columns deflate-compressed at level 4, the former default) and into memory,
@@ -351,17 +352,27 @@ void BenchmarkSize(int requested_states, const Arguments& args) {
   // KLU only where auto would consider it (engine/simulator.h: density < 10 %).
   const bool dense_coupling =
       static_cast<double>((plant.A.array() != 0.0).count()) > 0.1 * static_cast<double>(plant.A.size());
+  std::optional<Row> modal_run;
   for (const double rtol : args.rtols) {
     for (const std::string& name : args.solvers) {
       if ((name == "dense" || name == "klu") && n > args.max_dense_states) continue;
       if (name == "klu" && dense_coupling) continue;   // a sparse LU of a full matrix
       const Row row = RunCvode(plant, name, rtol, exact, scale, args);
+      // The first modal-coordinates run that decomposed A itself (not from the cache).
+      if (!modal_run && row.stats.setup_seconds > 0.0) modal_run = row;
       const double total = row.setup.cpu_s + row.run.cpu_s;
       std::printf("  %-6s %7.0e %8.3f %8.3f %8.3f %8.2f %8.2f %7ld %9.2e  %s\n", name.c_str(),
                   rtol, row.setup.cpu_s, row.run.cpu_s, total, row.run.cpu_s / zoh_run.cpu_s,
                   total / exact_total, row.stats.steps, row.error,
                   row.stats.linear_solver.c_str());
     }
+  }
+  if (modal_run) {
+    // The one-off floor: one eigendecomposition (dgeev alone) plus the modal stepping.
+    const Timing dgeev = BestOf(1, [&] { adam::ComputeRealEigenBasis(plant.A); });
+    std::printf("  floor: dgeev %.3f s + modal run %.3f s; modal set-up + run / floor = %.2f\n",
+                dgeev.cpu_s, modal_run->run.cpu_s,
+                (modal_run->setup.cpu_s + modal_run->run.cpu_s) / (dgeev.cpu_s + modal_run->run.cpu_s));
   }
   std::printf("  (x_zohrun: run / zoh run %.3f s; x_exact: total / exact total %.3f s; zoh total "
               "%.3f s)\n",
