@@ -1,6 +1,7 @@
 #include "engine/state_space.h"
 
 #include <algorithm>
+#include <functional>
 #include <sstream>
 
 namespace adam {
@@ -127,26 +128,10 @@ StateSpace SelectChannels(const StateSpace& system, const std::vector<std::strin
   return result;
 }
 
-StateSpace RemoveUnobservedStates(const StateSpace& system) {
-  system.CheckConsistent();
-  std::vector<int> kept(system.num_states());
-  for (int i = 0; i < system.num_states(); ++i) kept[i] = i;
-  auto observed = [&system, &kept](int j) {
-    if (system.C.rows() > 0 && system.C.col(j).cwiseAbs().maxCoeff() > 0.0) return true;
-    for (int i : kept) {
-      if (i != j && system.A(i, j) != 0.0) return true;
-    }
-    return false;
-  };
-  for (bool removed = true; removed;) {
-    removed = false;
-    for (std::size_t k = 0; k < kept.size(); ++k) {
-      if (observed(kept[k])) continue;
-      kept.erase(kept.begin() + static_cast<std::ptrdiff_t>(k));
-      removed = true;
-      break;
-    }
-  }
+namespace {
+
+// The system restricted to the states `kept`, in order.
+StateSpace KeepStates(const StateSpace& system, const std::vector<int>& kept) {
   StateSpace result;
   result.A = system.A(kept, kept);
   result.B = system.B(kept, Eigen::all);
@@ -158,6 +143,46 @@ StateSpace RemoveUnobservedStates(const StateSpace& system) {
   result.input_names = system.input_names;
   result.output_names = system.output_names;
   return result;
+}
+
+// The states left after removing, repeatedly, every state j for which coupled(j, kept) is false.
+std::vector<int> KeepCoupled(int n, const std::function<bool(int, const std::vector<int>&)>& coupled) {
+  std::vector<int> kept(n);
+  for (int i = 0; i < n; ++i) kept[i] = i;
+  for (bool removed = true; removed;) {
+    removed = false;
+    for (std::size_t k = 0; k < kept.size(); ++k) {
+      if (coupled(kept[k], kept)) continue;
+      kept.erase(kept.begin() + static_cast<std::ptrdiff_t>(k));
+      removed = true;
+      break;
+    }
+  }
+  return kept;
+}
+
+}  // namespace
+
+StateSpace RemoveUnobservedStates(const StateSpace& system) {
+  system.CheckConsistent();
+  return KeepStates(system, KeepCoupled(system.num_states(), [&system](int j, const std::vector<int>& kept) {
+    if (system.C.rows() > 0 && system.C.col(j).cwiseAbs().maxCoeff() > 0.0) return true;
+    for (int i : kept) {
+      if (i != j && system.A(i, j) != 0.0) return true;
+    }
+    return false;
+  }));
+}
+
+StateSpace RemoveUnreachableStates(const StateSpace& system) {
+  system.CheckConsistent();
+  return KeepStates(system, KeepCoupled(system.num_states(), [&system](int i, const std::vector<int>& kept) {
+    if (system.B.cols() > 0 && system.B.row(i).cwiseAbs().maxCoeff() > 0.0) return true;
+    for (int j : kept) {
+      if (j != i && system.A(i, j) != 0.0) return true;
+    }
+    return false;
+  }));
 }
 
 }  // namespace adam

@@ -47,4 +47,11 @@ StateSpace SelectChannels(const StateSpace& system, const std::vector<std::strin
 // aerodynamic columns are zero. Exact: only structural zeros count.
 StateSpace RemoveUnobservedStates(const StateSpace& system);
 
+// The dual: drops states that no input and no other state drives (zero row in B and zero
+// off-diagonal row in A, repeatedly), e.g. the lag states of a control input that is never
+// driven once its columns of B are zeroed. Their response from rest is zero, so the outputs are
+// unchanged; their eigenvalues (the diagonal entries) leave the spectrum. Exact: only
+// structural zeros count.
+StateSpace RemoveUnreachableStates(const StateSpace& system);
+
 }  // namespace adam

@@ -1,5 +1,6 @@
 #include "models/beam_wing.h"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -37,6 +38,12 @@ void CheckParameters(const BeamWingParameters& p) {
           p.torsional_stiffness_n_m2);
   Require(p.stiffness_damping_s >= 0.0 && std::isfinite(p.stiffness_damping_s),
           "stiffness_damping_s", ">= 0", p.stiffness_damping_s);
+  Require(p.flap_hinge > -1.0 && p.flap_hinge < 1.0, "flap_hinge", "in (-1, 1)", p.flap_hinge);
+  for (const BeamWingFlap& flap : p.flaps) {
+    Require(flap.from_fraction >= 0.0, "flap from_fraction", ">= 0", flap.from_fraction);
+    Require(flap.to_fraction > flap.from_fraction && flap.to_fraction <= 1.0,
+            "flap to_fraction", "> from_fraction and <= 1", flap.to_fraction);
+  }
 }
 
 void CheckReducedFrequencies(const std::vector<double>& k) {
@@ -56,6 +63,20 @@ Eigen::VectorXd StripWidths(const BeamWingParameters& p) {
   Eigen::VectorXd widths = Eigen::VectorXd::Constant(p.num_strips, NodeSpacing(p));
   widths(p.num_strips - 1) *= 0.5;
   return widths;
+}
+
+// The length of [from, to] x L inside each node's strip [y_i - dy/2, y_i + dy/2] cut to [0, L].
+Eigen::VectorXd FlapLengths(const BeamWingParameters& p, const BeamWingFlap& flap) {
+  const double dy = NodeSpacing(p);
+  const double from = flap.from_fraction * p.span_m, to = flap.to_fraction * p.span_m;
+  Eigen::VectorXd lengths(p.num_strips);
+  for (int i = 0; i < p.num_strips; ++i) {
+    const double y = (i + 1) * dy;
+    const double lower = std::max(from, y - 0.5 * dy);
+    const double upper = std::min({to, y + 0.5 * dy, p.span_m});
+    lengths(i) = std::max(0.0, upper - lower);
+  }
+  return lengths;
 }
 
 // D2: nodal curvatures kappa_0..kappa_{N-1} from h_1..h_N, with h_0 = 0 and the ghost
@@ -128,7 +149,8 @@ Eigen::MatrixXd Stiffness(const BeamWingParameters& p) {
   return Interleave(bending, torsion);
 }
 
-// The 2-DOF section's Qhat(ik) at each k: only the elastic axis, the semichord and C(k) enter
+// The 2-DOF section's Qhat(ik) at each k, with a trailing-edge flap column when the wing has
+// flaps and then a gust column: only the elastic axis, the semichord, the hinge and C(k) enter
 // the aerodynamics, so the section's inertia and frequencies are left at their defaults.
 std::vector<Eigen::MatrixXcd> SectionAerodynamics(const BeamWingParameters& p,
                                                   const std::vector<double>& k) {
@@ -137,7 +159,44 @@ std::vector<Eigen::MatrixXcd> SectionAerodynamics(const BeamWingParameters& p,
   section.semichord = p.semichord_m;
   section.a = p.elastic_axis;
   section.circulation = p.circulation;
+  section.te_flap = !p.flaps.empty();
+  section.te_hinge = p.flap_hinge;
+  section.gust = p.gust;
   return MakeTypicalSection(section, k).tables.at(0).matrices;
+}
+
+// Q(ik) of the wing from the section's: the strip blocks, then one column per flap (the
+// section's flap column times the flap's length in each strip), then the gust column (the
+// section's times each strip's width).
+Eigen::MatrixXcd WingAerodynamics(const BeamWingParameters& p, const Eigen::VectorXd& widths,
+                                  const std::vector<Eigen::VectorXd>& flap_lengths,
+                                  const Eigen::MatrixXcd& section) {
+  const int n = kCoordinatesPerNode * p.num_strips;
+  const int flaps = static_cast<int>(flap_lengths.size());
+  Eigen::MatrixXcd q = Eigen::MatrixXcd::Zero(n, n + flaps + (p.gust ? 1 : 0));
+  q.leftCols(n) = StripBlocks<Eigen::MatrixXcd>(widths, section.leftCols(kCoordinatesPerNode));
+  auto spread = [&](const Eigen::VectorXd& lengths, const Eigen::VectorXcd& column) {
+    Eigen::VectorXcd result(n);
+    for (int i = 0; i < p.num_strips; ++i) {
+      result.segment(kCoordinatesPerNode * i, kCoordinatesPerNode) = lengths(i) * column;
+    }
+    return result;
+  };
+  for (int f = 0; f < flaps; ++f) {
+    q.col(n + f) = spread(flap_lengths[f], section.col(kCoordinatesPerNode));
+  }
+  if (p.gust) q.col(n + flaps) = spread(widths, section.col(section.cols() - 1));
+  return q;
+}
+
+void AddFlaps(const BeamWingParameters& p, ModalStructure* structure) {
+  for (std::size_t f = 0; f < p.flaps.size(); ++f) {
+    structure->control_surfaces.push_back("flap_" + std::to_string(f + 1));
+  }
+  const int n = structure->num_structural(), n_c = structure->num_controls();
+  structure->mass_sc = Eigen::MatrixXd::Zero(n, n_c);
+  structure->damping_sc = Eigen::MatrixXd::Zero(n, n_c);
+  structure->stiffness_sc = Eigen::MatrixXd::Zero(n, n_c);
 }
 
 std::vector<std::string> CoordinateNames(int n) {
@@ -158,6 +217,11 @@ std::string DescribeWing(const BeamWingParameters& p) {
        << " x_alpha=" << p.x_alpha << " EI=" << p.bending_stiffness_n_m2
        << " GJ=" << p.torsional_stiffness_n_m2;
   if (p.stiffness_damping_s > 0.0) name << " C=" << p.stiffness_damping_s << " K";
+  for (const BeamWingFlap& flap : p.flaps) {
+    name << " flap " << flap.from_fraction << "-" << flap.to_fraction << " L";
+  }
+  if (!p.flaps.empty()) name << " hinge c=" << p.flap_hinge;
+  if (p.gust) name << " gust=wg";
   return name.str();
 }
 
@@ -181,14 +245,19 @@ AeroelasticPlant MakeBeamWing(const BeamWingParameters& parameters,
   structure.mass = StripBlocks(widths, SectionMass(p));
   structure.stiffness = Stiffness(p);
   structure.damping = p.stiffness_damping_s * structure.stiffness;
+  AddFlaps(p, &structure);
+  if (p.gust) structure.gust_inputs.push_back("wg");
   plant.reference.semichord = p.semichord_m;
   plant.reference.reference_area = p.semichord_m * p.semichord_m;
 
   AeroTable table;
   table.mach = 0.0;
   table.reduced_frequencies = reduced_frequencies;
+  table.num_gust_columns = structure.num_gusts();
+  std::vector<Eigen::VectorXd> flap_lengths;
+  for (const BeamWingFlap& flap : p.flaps) flap_lengths.push_back(FlapLengths(p, flap));
   for (const Eigen::MatrixXcd& section : SectionAerodynamics(p, reduced_frequencies)) {
-    table.matrices.push_back(StripBlocks(widths, section));
+    table.matrices.push_back(WingAerodynamics(p, widths, flap_lengths, section));
   }
   plant.tables.push_back(std::move(table));
   return plant;

@@ -38,6 +38,12 @@
 //
 // Aerodynamics: strip theory, each strip the 2-DOF typical section's Theodorsen loads
 // (MakeTypicalSection with the wing's a, b and C(k)) times its width; no spanwise induction.
+// Trailing-edge flaps (prescribed, massless control surfaces "flap_1", "flap_2", ...) each
+// span [from, to] x L and are hinged at flap_hinge; a flap's column on node i is the section's
+// flap column (Theodorsen's Q_beta) times the length of the flap inside node i's strip, the
+// same quadrature as the structure's (an edge inside a strip takes the strip's part). The gust
+// input "wg" is a vertical gust uniform along the span, its angle w_g / V taken where it meets
+// the leading edge (the section's column, Sears' S_LE(k)) times each strip's width.
 // With reference_area = b^2 [m^2] the table is Q(ik) = blockdiag(w_i Qhat(ik)), so its entries
 // carry the strip width [m]: F = q_dyn b^2 Q xi gives, per node, the generalized force of h/b
 // (b times the strip's downward force, [N m]) and its pitching moment about the EA [N m].
@@ -56,6 +62,12 @@ namespace adam {
 // Cesnik 2001), a 20 ft x 6 ft uniform cantilever, its 8.64 kg m pitch inertia read as about
 // the CG. (Sources differ on that point; read about the EA, the strip-theory flutter speed at
 // rho = 1.02 kg/m^3 rises from 137.4 to 146.7 m/s, against Goland's 137.2 m/s.)
+// A trailing-edge flap over [from_fraction, to_fraction] x span, 0 <= from < to <= 1.
+struct BeamWingFlap {
+  double from_fraction = 0.0;
+  double to_fraction = 1.0;
+};
+
 struct BeamWingParameters {
   int num_strips = 20;                       // N, >= 1
   double span_m = 6.096;                     // L
@@ -68,6 +80,9 @@ struct BeamWingParameters {
   double torsional_stiffness_n_m2 = 0.987e6; // GJ
   double stiffness_damping_s = 0.0;          // beta of C = beta K, >= 0
   CirculationModel circulation = CirculationModel::kExact;
+  std::vector<BeamWingFlap> flaps;           // control surfaces "flap_1", ... in this order
+  double flap_hinge = 0.6;                   // semichords from mid-chord, in (-1, 1)
+  bool gust = false;                         // a gust column "wg"
 };
 
 // Throws std::invalid_argument naming the field ("beam wing: span_m must be > 0; found -1")

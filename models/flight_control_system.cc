@@ -360,7 +360,20 @@ StateSpace ClosedLoopBuilder::ReducedPlant(const StateSpace& plant,
   const int n_c = structure_.num_controls(), stride = n_c + structure_.num_gusts();
   needed->assign(n_c, {});
   if (stride == 0) return RemoveUnobservedStates(plant);
-  StateSpace reduced = RemoveUnobservedStates(EliminateInputDerivatives(plant, stride));
+  StateSpace reduced = EliminateInputDerivatives(plant, stride);
+  // A surface that no loop connection drives stays at zero: its lag states are then at rest
+  // for ever, and their eigenvalues, exactly repeated from surface to surface (-beta V / b for
+  // every surface's lag beta), would only make the root locus's matching ambiguous.
+  for (int c = 0; c < n_c; ++c) {
+    const bool driven = std::any_of(fcs_.loop.begin(), fcs_.loop.end(), [&](const Connection& l) {
+      return SurfaceOfTarget(l.input, structure_) == c;
+    });
+    if (driven) continue;
+    for (int column = c; column < reduced.num_inputs(); column += stride) {
+      reduced.B.col(column).setZero();
+    }
+  }
+  reduced = RemoveUnobservedStates(RemoveUnreachableStates(reduced));
   for (int order = 1; order * stride < reduced.num_inputs(); ++order) {
     for (int c = 0; c < n_c; ++c) {
       if (reduced.D.col(order * stride + c).cwiseAbs().maxCoeff() > 0.0) {

@@ -29,6 +29,24 @@ std::string FrequencyText(double omega_rad_s, const UnitSystem& units) {
   return text.str();
 }
 
+// A congruence of a symmetric matrix, symmetric again, with the off-diagonal terms below
+// 1e-9 of sqrt(|X_ii X_jj|) removed: on mass-normalised in-vacuo modes M, K (and a C
+// proportional to them) then come out diagonal, as a finite-element model's modal matrices
+// are. The eigensolver leaves about 1e-11 there; a coupling of relative size e moves the
+// modes by O(e^2), so nothing of 1e-18 is lost.
+Eigen::MatrixXd Congruence(const Eigen::MatrixXd& shapes, const Eigen::MatrixXd& x) {
+  constexpr double kRoundOff = 1e-9;
+  Eigen::MatrixXd result = shapes.transpose() * x * shapes;
+  result = 0.5 * (result + result.transpose()).eval();
+  for (Eigen::Index j = 0; j < result.cols(); ++j) {
+    for (Eigen::Index i = 0; i < result.rows(); ++i) {
+      const double scale = std::sqrt(std::abs(result(i, i) * result(j, j)));
+      if (i != j && std::abs(result(i, j)) <= kRoundOff * scale) result(i, j) = 0.0;
+    }
+  }
+  return result;
+}
+
 }  // namespace
 
 int InVacuoModes::DominantMode(const Eigen::VectorXcd& q, Measure measure) const {
@@ -79,6 +97,42 @@ InVacuoModes ComputeInVacuoModes(const ModalStructure& structure, const UnitSyst
     }
   }
   return modes;
+}
+
+AeroelasticPlant ProjectOnModes(const AeroelasticPlant& plant, const Eigen::MatrixXd& shapes) {
+  const ModalStructure& physical = plant.structure;
+  RequireArgument(shapes.rows() == physical.num_structural() && shapes.cols() >= 1,
+                  "modal projection: the shapes need one row per coordinate (" +
+                      ToText(physical.num_structural()) + "); found " + ToText(shapes.rows()));
+  RequireArgument(physical.structural_damping.size() == 0 && physical.damping_table.empty(),
+                  "modal projection: structural damping g has no modal form; give C instead");
+  AeroelasticPlant modal = plant;
+  ModalStructure& s = modal.structure;
+  s.coordinates.clear();
+  s.coordinate_units.clear();
+  for (Eigen::Index i = 0; i < shapes.cols(); ++i) {
+    s.coordinates.push_back("mode_" + std::to_string(i + 1));
+  }
+  const Eigen::MatrixXd shapes_t = shapes.transpose();
+  s.mass = Congruence(shapes, physical.mass);
+  s.damping = Congruence(shapes, physical.damping);
+  s.stiffness = Congruence(shapes, physical.stiffness);
+  if (physical.num_controls() > 0) {
+    s.mass_sc = shapes_t * physical.mass_sc;
+    s.damping_sc = shapes_t * physical.damping_sc;
+    s.stiffness_sc = shapes_t * physical.stiffness_sc;
+  }
+  const Eigen::MatrixXcd left = shapes_t.cast<std::complex<double>>();
+  const Eigen::Index n = physical.num_structural(), m = shapes.cols();
+  for (AeroTable& table : modal.tables) {
+    for (Eigen::MatrixXcd& q : table.matrices) {
+      Eigen::MatrixXcd projected(m, m + q.cols() - n);
+      projected.leftCols(m) = left * q.leftCols(n) * shapes.cast<std::complex<double>>();
+      projected.rightCols(q.cols() - n) = left * q.rightCols(q.cols() - n);
+      q = std::move(projected);
+    }
+  }
+  return modal;
 }
 
 }  // namespace adam

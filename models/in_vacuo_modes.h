@@ -32,4 +32,14 @@ struct InVacuoModes {
 // definite. Frequencies print in Hz when units.time is "s", else in cycles per time unit.
 InVacuoModes ComputeInVacuoModes(const ModalStructure& structure, const UnitSystem& units);
 
+// The plant in modal coordinates xi (q = shapes xi), as a finite-element model is handed over:
+// M, C, K by congruence (shapes^T M shapes, ..., symmetric, their off-diagonal round-off below
+// 1e-9 of sqrt(|X_ii X_jj|) set to zero, so that in-vacuo modes give diagonal matrices), the
+// control couplings shapes^T M_sc, ...,
+// each table's structural block shapes^T Q_ss shapes and its control and gust columns
+// shapes^T Q. Coordinates "mode_1", "mode_2", ... (dimensionless). Throws
+// std::invalid_argument when the shapes do not have n_s rows, and for structural damping g,
+// which is defined per physical coordinate and has no congruent modal form.
+AeroelasticPlant ProjectOnModes(const AeroelasticPlant& plant, const Eigen::MatrixXd& shapes);
+
 }  // namespace adam

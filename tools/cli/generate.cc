@@ -12,6 +12,7 @@
 #include "inputs/deck_writer.h"
 #include "models/typical_section.h"
 #include "tools/cli/arguments.h"
+#include "tools/cli/generate_beam_wing.h"
 #include "tools/cli/generate_nastran.h"
 
 namespace adam::cli {
@@ -60,27 +61,6 @@ TypicalSectionParameters Preset(const std::string& name) {
   throw UsageError("--preset expects hodges-pierce or flap-3dof; found '" + name + "'");
 }
 
-std::vector<double> ParseList(const std::string& option, const std::string& text) {
-  std::vector<double> values;
-  std::stringstream in(text);
-  std::string item;
-  while (std::getline(in, item, ',')) {
-    size_t used = 0;
-    double value = 0;
-    try {
-      value = std::stod(item, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used != item.size() || !std::isfinite(value)) {
-      throw UsageError(option + " expects comma-separated numbers; found '" + item + "'");
-    }
-    values.push_back(value);
-  }
-  if (values.empty()) throw UsageError(option + " expects at least one number");
-  return values;
-}
-
 void ApplyOverrides(const ParsedArguments& args, TypicalSectionParameters& p) {
   if (args.has("--flap")) p.with_flap = true;
   if (args.has("--no-flap")) p.with_flap = false;
@@ -106,12 +86,6 @@ void ApplyOverrides(const ParsedArguments& args, TypicalSectionParameters& p) {
       throw UsageError("--circulation expects exact or jones; found '" + *kind + "'");
     }
   }
-}
-
-std::vector<double> LinearSweep(double from, double to, int count) {
-  std::vector<double> v(count);
-  for (int i = 0; i < count; ++i) v[i] = from + (to - from) * i / (count - 1);
-  return v;
 }
 
 SimulationSpec PitchReleaseAt(const std::string& name, double fraction,
@@ -181,8 +155,36 @@ GustSweepSpec GustSweep(const TypicalSectionParameters& p) {
 
 }  // namespace
 
+std::vector<double> ParseNumberList(const std::string& option, const std::string& text) {
+  std::vector<double> values;
+  std::stringstream in(text);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    size_t used = 0;
+    double value = 0;
+    try {
+      value = std::stod(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != item.size() || !std::isfinite(value)) {
+      throw UsageError(option + " expects comma-separated numbers; found '" + item + "'");
+    }
+    values.push_back(value);
+  }
+  if (values.empty()) throw UsageError(option + " expects at least one number");
+  return values;
+}
+
+std::vector<double> LinearSweep(double from, double to, int count) {
+  std::vector<double> v(count);
+  for (int i = 0; i < count; ++i) v[i] = from + (to - from) * i / (count - 1);
+  return v;
+}
+
 int RunGenerate(const std::vector<std::string>& raw) {
   if (!raw.empty() && raw[0] == "nastran") return RunGenerateNastran(raw);
+  if (!raw.empty() && raw[0] == "beam-wing") return RunGenerateBeamWing(raw);
   const ParsedArguments args = ParseArguments(
       raw,
       {"--preset", "--circulation", "--semichord", "--density", "--mu", "--a", "--c",
@@ -195,7 +197,8 @@ int RunGenerate(const std::vector<std::string>& raw) {
     return 0;
   }
   if (args.positional.size() != 1 || args.positional[0] != "typical-section") {
-    throw UsageError("generate expects the model kind 'typical-section' or 'nastran'\n" +
+    throw UsageError("generate expects the model kind 'typical-section', 'beam-wing' or "
+                     "'nastran'\n" +
                      std::string(kUsage));
   }
   const auto deck_path = args.option("-o");
@@ -203,14 +206,14 @@ int RunGenerate(const std::vector<std::string>& raw) {
 
   TypicalSectionParameters p = Preset(args.option("--preset").value_or("hodges-pierce"));
   ApplyOverrides(args, p);
-  const auto k = args.option("--k") ? ParseList("--k", *args.option("--k"))
+  const auto k = args.option("--k") ? ParseNumberList("--k", *args.option("--k"))
                                     : kDefaultReducedFrequencies;
   AeroelasticPlant plant = MakeTypicalSection(p, k);
   if (const auto name = args.option("--name")) plant.name = *name;
 
   FitSpec roger;
   roger.name = roger.kind = "roger";
-  roger.lags = args.option("--roger-lags") ? ParseList("--roger-lags", *args.option("--roger-lags"))
+  roger.lags = args.option("--roger-lags") ? ParseNumberList("--roger-lags", *args.option("--roger-lags"))
                                            : std::vector<double>{0.1, 0.3, 0.8};
   FitSpec pade;
   pade.name = pade.kind = "pade";
