@@ -76,6 +76,28 @@ TEST(RemoveUnobservedStates, DropsStatesNothingDependsOnAndKeepsTheRest) {
   EXPECT_EQ(result.A(0, 0), -1.0);
 }
 
+TEST(RemoveUnreachableStates, DropsStatesNothingDrivesAndKeepsTheTransferFunction) {
+  StateSpace dut;
+  // x1 is driven by u, x2 by x1; x3 (an undriven lag) feeds x1 but nothing drives it: it goes,
+  // and with it its eigenvalue -3, while y(s) / u(s) is unchanged (x3 stays at rest).
+  dut.A = (Eigen::MatrixXd(3, 3) << -1, 0, 5, 2, -2, 0, 0, 0, -3).finished();
+  dut.B = (Eigen::MatrixXd(3, 1) << 1, 0, 0).finished();
+  dut.C = (Eigen::MatrixXd(1, 3) << 0, 1, 1).finished();
+  dut.D = Eigen::MatrixXd::Zero(1, 1);
+  dut.state_names = {"driven", "downstream", "at_rest"};
+  const StateSpace result = RemoveUnreachableStates(dut);
+  ASSERT_EQ(result.num_states(), 2);
+  EXPECT_EQ(result.state_names, (std::vector<std::string>{"driven", "downstream"}));
+  const std::complex<double> s(0.3, 2.0);
+  // y/u = 2 / ((s + 1)(s + 2)) by hand.
+  const std::complex<double> expected = 2.0 / ((s + 1.0) * (s + 2.0));
+  const Eigen::MatrixXcd resolvent =
+      (s * Eigen::MatrixXcd::Identity(2, 2) - result.A.cast<std::complex<double>>()).inverse();
+  const std::complex<double> found =
+      (result.C.cast<std::complex<double>>() * resolvent * result.B.cast<std::complex<double>>())(0, 0);
+  EXPECT_LT(std::abs(found - expected), 1e-14 * std::abs(expected));
+}
+
 }  // namespace
 }  // namespace adam
 

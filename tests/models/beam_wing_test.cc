@@ -13,6 +13,7 @@
 
 #include "models/aeroelastic_state_space.h"
 #include "models/fitting.h"
+#include "models/in_vacuo_modes.h"
 #include "models/pk_method.h"
 
 namespace adam {
@@ -190,6 +191,84 @@ TEST(BeamWing, StripTableIsTheTheodorsenSectionTimesTheStripWidth) {
       }
     }
   }
+}
+
+// Steady thin-airfoil theory: a flap hinged at c adds the lift of an angle of attack
+// T10 / pi per unit flap angle, T10 = sqrt(1 - c^2) + acos(c); a gust angle w_g / V is an angle
+// of attack (S_LE(0) = 1). So at k = 0 the h/b rows of a full-span flap's column are T10 / pi
+// times the strips' pitch columns, and every row of the gust column is the pitch column's.
+TEST(BeamWing, FlapAndGustColumnsAreSteadyAnglesOfAttackAtZeroFrequency) {
+  BeamWingParameters p;
+  p.num_strips = 5;
+  p.flaps = {{0.0, 1.0}};
+  p.gust = true;
+  const Eigen::MatrixXcd q = MakeBeamWing(p, {0.0, 0.5}).tables[0].matrices[0];
+  ASSERT_EQ(q.cols(), 2 * p.num_strips + 2);
+  const double c = p.flap_hinge;
+  const double t10 = std::sqrt(1.0 - c * c) + std::acos(c);
+  const double tolerance = 1e-13 * q.cwiseAbs().maxCoeff();
+  for (int i = 0; i < p.num_strips; ++i) {
+    const Eigen::Vector2cd pitch = q.block<2, 1>(2 * i, 2 * i + 1);
+    EXPECT_LT(std::abs(q(2 * i, 2 * p.num_strips) - t10 / kPi * pitch(0)), tolerance) << i;
+    EXPECT_LT((q.block<2, 1>(2 * i, 2 * p.num_strips + 1) - pitch).cwiseAbs().maxCoeff(),
+              tolerance) << i;
+  }
+}
+
+// A flap's column is the integral of the section's flap loads over its span, so two adjacent
+// flaps whose common edge lies inside a strip (0.37 L with 5 strips) add up to the one flap
+// over both spans, at every k.
+TEST(BeamWing, AdjacentFlapsAddUpToTheFlapOverBothSpans) {
+  BeamWingParameters split, whole;
+  split.num_strips = whole.num_strips = 5;
+  split.flaps = {{0.2, 0.37}, {0.37, 0.9}};
+  whole.flaps = {{0.2, 0.9}};
+  const std::vector<double> k = {0.0, 0.3, 1.5};
+  const AeroelasticPlant a = MakeBeamWing(split, k), b = MakeBeamWing(whole, k);
+  EXPECT_EQ(a.structure.control_surfaces, (std::vector<std::string>{"flap_1", "flap_2"}));
+  for (std::size_t f = 0; f < k.size(); ++f) {
+    const Eigen::MatrixXcd& qa = a.tables[0].matrices[f];
+    const Eigen::VectorXcd sum = qa.col(10) + qa.col(11);
+    const Eigen::VectorXcd expected = b.tables[0].matrices[f].col(10);
+    EXPECT_LT((sum - expected).cwiseAbs().maxCoeff(), 1e-14 * expected.cwiseAbs().maxCoeff())
+        << "k = " << k[f];
+    // The tip strip, [0.9, 1] L, lies outboard of flap 2 (up to the round-off of its edge);
+    // strip 4, [0.7, 0.9] L, has none of flap 1.
+    EXPECT_LT(qa.col(11).tail(2).cwiseAbs().maxCoeff(), 1e-14 * expected.cwiseAbs().maxCoeff());
+    EXPECT_EQ(qa.col(10).segment(6, 2).cwiseAbs().maxCoeff(), 0.0);
+  }
+}
+
+// On mass-normalised in-vacuo modes the projected M is I and K = diag(omega^2), diagonal
+// exactly; the table's structural block and input columns are the congruences.
+TEST(BeamWing, ProjectionOnInVacuoModesIsDiagonalWithTheModalFrequencies) {
+  BeamWingParameters p;
+  p.num_strips = 10;
+  p.flaps = {{0.5, 1.0}};
+  p.gust = true;
+  const AeroelasticPlant wing = MakeBeamWing(p, {0.0, 0.4});
+  const InVacuoModes modes = ComputeInVacuoModes(wing.structure, wing.units);
+  const Eigen::MatrixXd shapes = modes.shapes.leftCols(6);
+  const AeroelasticPlant modal = ProjectOnModes(wing, shapes);
+  ASSERT_EQ(modal.structure.num_structural(), 6);
+  EXPECT_EQ(modal.structure.coordinates.front(), "mode_1");
+  for (int i = 0; i < 6; ++i) {
+    for (int j = 0; j < 6; ++j) {
+      const double omega2 = std::pow(modes.frequencies_rad_s(i), 2);
+      EXPECT_NEAR(modal.structure.mass(i, j), i == j ? 1.0 : 0.0, i == j ? 1e-12 : 0.0);
+      const double stiffness = modal.structure.stiffness(i, j);
+      EXPECT_NEAR(i == j ? stiffness / omega2 : stiffness, i == j ? 1.0 : 0.0,
+                  i == j ? 1e-10 : 0.0);
+    }
+  }
+  const Eigen::MatrixXcd& physical = wing.tables[0].matrices[1];
+  const Eigen::MatrixXcd& projected = modal.tables[0].matrices[1];
+  const Eigen::MatrixXcd phi = shapes.cast<std::complex<double>>();
+  const double scale = projected.cwiseAbs().maxCoeff();
+  EXPECT_LT((projected.leftCols(6) - phi.transpose() * physical.leftCols(20) * phi)
+                .cwiseAbs().maxCoeff(), 1e-13 * scale);
+  EXPECT_LT((projected.rightCols(2) - phi.transpose() * physical.rightCols(2)).cwiseAbs().maxCoeff(),
+            1e-13 * scale);
 }
 
 TEST(BeamWing, MassIsBlockDiagonalAndStiffnessBanded) {

@@ -21,6 +21,7 @@
 #include "inputs/deck.h"
 #include "tools/cli/job_steps.h"
 #include "models/fitting.h"
+#include "models/pk_method.h"
 #include "models/velocity_root_locus.h"
 
 namespace adam {
@@ -167,6 +168,46 @@ TEST_F(CliTest, GeneratedJonesSectionReproducesHodgesPierceFlutter) {
   }
   EXPECT_EQ(flutter, 1);
   EXPECT_EQ(divergence, 1);
+}
+
+// The shipped 17-mode wing is what its README's command writes, byte for byte.
+TEST_F(CliTest, ShippedBeamWingIsWhatTheGeneratorWrites) {
+  const CommandResult generated = RunAdam("generate beam-wing -o beam_wing_17.yaml", dir_);
+  ASSERT_EQ(generated.exit_code, 0) << generated.output;
+  const fs::path shipped = fs::path(ADAM_SOURCE_DIR) / "models" / "beam_wing_17";
+  for (const std::string file : {"beam_wing_17.yaml", "beam_wing_17_gaf0.csv"}) {
+    EXPECT_EQ(ReadText(dir_ / file), ReadText(shipped / file)) << file;
+  }
+}
+
+// A small generated wing (6 modes, 2 flaps): its Roger root locus and p-k on the table find
+// the same flutter within the fit's error, 0.5 %, and the flaps and gust are inputs.
+TEST_F(CliTest, GeneratedBeamWingRootLocusAgreesWithPk) {
+  const CommandResult generated = RunAdam(
+      "generate beam-wing --modes 6 --strips 12 --flaps 2 --v-min 100 --v-max 180 "
+      "--v-count 41 -o small.yaml", dir_);
+  ASSERT_EQ(generated.exit_code, 0) << generated.output;
+  const Deck deck = ReadDeck((dir_ / "small.yaml").string());
+  EXPECT_EQ(deck.plant.structure.control_surfaces, (std::vector<std::string>{"flap_1", "flap_2"}));
+  EXPECT_EQ(deck.plant.structure.gust_inputs, std::vector<std::string>{"wg"});
+  ASSERT_TRUE(deck.fcs.has_value());
+  RogerOptions roger;
+  roger.lags = {0.1, 0.3, 0.8};
+  const AeroFit fit = FitRoger(deck.plant.tables[0], roger);
+  FlutterOptions options;
+  options.density = deck.flutter->density;
+  options.velocities = deck.flutter->velocities;
+  const VelocityRootLocus locus = ComputeVelocityRootLocus(deck.plant, fit, options, "roger");
+  const PkResult pk = RunPkAnalysis(deck.plant, deck.plant.tables[0], options);
+  auto first_flutter = [](const std::vector<Crossing>& crossings) {
+    for (const Crossing& c : crossings) {
+      if (c.kind == Crossing::Kind::kFlutter && c.destabilizing) return c.speed;
+    }
+    return 0.0;
+  };
+  const double v_locus = first_flutter(locus.crossings), v_pk = first_flutter(pk.crossings);
+  ASSERT_GT(v_pk, 100.0);
+  EXPECT_NEAR(v_locus / v_pk, 1.0, 5e-3);
 }
 
 TEST_F(CliTest, RunWritesResultFileAndJsonTable) {

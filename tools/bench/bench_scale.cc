@@ -9,8 +9,9 @@
 //   bench_scale [modes=8,17,50] [speeds=200] [threads=1] [stages=exhaustive,pk]
 //
 // Model: the Goland beam wing (models/beam_wing.h) with `modes` strips (2 modes' worth of
-// coordinates each), C = 2e-4 s K, projected on its lowest `modes` in-vacuo modes (unit
-// generalized mass): the modal model a finite-element user hands over. Fits: Roger with lags
+// coordinates each), C = 2e-4 s K, three trailing-edge flaps and a gust column, projected on
+// its lowest `modes` in-vacuo modes (unit generalized mass): the modal model a finite-element
+// user hands over (`adam generate beam-wing` writes the same as a deck). Fits: Roger with lags
 // 0.1/0.3/0.8 (5 states per mode), Roger 0.2/0.6 (4), Pade N4/D2 (4). Speeds: rho = 1.02
 // kg/m^3, 60 .. 220 m/s (Goland's flutter speed is 137 m/s).
 #include <algorithm>
@@ -59,27 +60,18 @@ std::set<std::string> ParseNames(const char* text) {
   return names;
 }
 
-// The wing projected on its lowest `modes` in-vacuo modes: M = I, K = diag(omega^2),
-// C and Q(ik) by congruence.
+// The wing with three trailing-edge flaps (0.4-0.6, 0.6-0.8, 0.8-1 L) and a gust column,
+// projected on its lowest `modes` in-vacuo modes (models/in_vacuo_modes.h ProjectOnModes).
 adam::AeroelasticPlant ModalWing(int modes) {
   adam::BeamWingParameters parameters;
   parameters.num_strips = modes;
   parameters.stiffness_damping_s = kStiffnessDamping;
-  adam::AeroelasticPlant wing = adam::MakeBeamWing(parameters, kReducedFrequencies);
+  parameters.flaps = {{0.4, 0.6}, {0.6, 0.8}, {0.8, 1.0}};
+  parameters.gust = true;
+  const adam::AeroelasticPlant wing = adam::MakeBeamWing(parameters, kReducedFrequencies);
   const adam::InVacuoModes in_vacuo = adam::ComputeInVacuoModes(wing.structure, wing.units);
-  const Eigen::MatrixXd phi = in_vacuo.shapes.leftCols(modes);
-  adam::AeroelasticPlant plant = wing;
+  adam::AeroelasticPlant plant = adam::ProjectOnModes(wing, in_vacuo.shapes.leftCols(modes));
   plant.name = wing.name + ", " + std::to_string(modes) + " modes";
-  adam::ModalStructure& s = plant.structure;
-  s.coordinates.clear();
-  s.coordinate_units.clear();
-  for (int i = 0; i < modes; ++i) s.coordinates.push_back("mode_" + std::to_string(i + 1));
-  s.mass = phi.transpose() * wing.structure.mass * phi;
-  s.stiffness = phi.transpose() * wing.structure.stiffness * phi;
-  s.damping = phi.transpose() * wing.structure.damping * phi;
-  for (Eigen::MatrixXcd& q : plant.tables[0].matrices) {
-    q = phi.transpose().cast<std::complex<double>>() * q * phi.cast<std::complex<double>>();
-  }
   return plant;
 }
 
