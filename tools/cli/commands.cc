@@ -32,6 +32,9 @@ commands:
                   code 1 if any crossing is not confirmed (--margin F: the fraction, 0.02)
   generate typical-section [options] -o DECK.yaml
                   write a Theodorsen typical-section deck (adam generate --help)
+  generate beam-wing [--modes N --flaps N ...] -o DECK.yaml
+                  a modal cantilever wing with flaps, a gust column and a flap law
+                  (adam generate beam-wing --help)
   generate nastran --op4 F --f06 F --refc C --mach M --k LIST --density RHO --v-max V -o DECK.yaml
                   a deck over a Nastran SOL 145 run's files (adam generate nastran --help)
 
