@@ -13,6 +13,7 @@
 #include "models/typical_section.h"
 #include "tools/cli/command_line.h"
 #include "inputs/matrix_source.h"
+#include "tools/cli/generate_beam_wing.h"
 #include "tools/cli/generate_nastran.h"
 
 namespace adam::cli {
@@ -95,12 +96,6 @@ void ApplyOverrides(const GivenOptions& args, TypicalSectionParameters& p) {
       throw UsageError("--circulation expects exact or jones; found '" + *kind + "'");
     }
   }
-}
-
-std::vector<double> LinearSweep(double from, double to, int count) {
-  std::vector<double> v(count);
-  for (int i = 0; i < count; ++i) v[i] = from + (to - from) * i / (count - 1);
-  return v;
 }
 
 SimulationSpec PitchReleaseAt(const std::string& name, double fraction,
@@ -226,14 +221,22 @@ int RunTypicalSection(const GivenOptions& args) {
 
 }  // namespace
 
+std::vector<double> LinearSweep(double from, double to, int count) {
+  std::vector<double> v(count);
+  for (int i = 0; i < count; ++i) v[i] = from + (to - from) * i / (count - 1);
+  return v;
+}
+
 void AddGenerateCommands(CommandLine& line) {
-  CLI::App* generate = line.Add(nullptr, "generate", "write a model deck (typical-section, nastran)");
+  CLI::App* generate =
+      line.Add(nullptr, "generate", "write a model deck (typical-section, beam-wing, nastran)");
   generate->require_subcommand(1);
   CLI::App* section = line.Add(generate, "typical-section",
                                "a Theodorsen typical-section deck (2-DOF or 3-DOF with a flap)");
   section->footer(kDescription);
   const auto args = std::make_shared<GivenOptions>(section, kOptions);
   line.SetAction(section, [args](Verbosity) { return RunTypicalSection(*args); });
+  AddGenerateBeamWingCommand(line, generate);
   AddGenerateNastranCommand(line, generate);
 }
 
