@@ -2,7 +2,14 @@ include(GoogleTest)
 
 # One test executable per layer: each layer's tests link that layer only, and CI links five
 # executables, not one per test file.
+# ADAM_TEST_LAYERS names the layers whose unit tests are built; the sanitized CI run leaves out
+# models/, whose code it still runs end to end through the CLI tests of every shipped model.
+set(ADAM_TEST_LAYERS "engine;models;inputs;outputs;tools" CACHE STRING
+    "The layers whose unit-test executables are built")
 function(adam_layer_tests layer library)
+  if(NOT layer IN_LIST ADAM_TEST_LAYERS)
+    return()
+  endif()
   file(GLOB test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/*_test.cc)
   add_executable(${layer}_tests ${test_sources})
   target_link_libraries(${layer}_tests PRIVATE ${library} ${ARGN} GTest::gtest_main)

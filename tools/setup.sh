@@ -104,8 +104,12 @@ case "${1:-}" in
     ;;
   sanitize)
     # -O1 keeps the sanitized build and its run short; the checks need no more.
+    # The unit tests of models/ are left out to keep CI within its time: models/ calls no C API
+    # itself (LAPACK, SUNDIALS and HDF5 sit behind engine/ and outputs/), its unit tests run in
+    # the Release suite, and its code runs here, with Eigen's index checks on, through the CLI
+    # on every shipped model.
     build build-asan -DADAM_WERROR=ON -DADAM_SANITIZE=ON -DCMAKE_BUILD_TYPE=None \
-      -DCMAKE_CXX_FLAGS=-O1 -DCMAKE_C_FLAGS=-O1
+      -DCMAKE_CXX_FLAGS=-O1 -DCMAKE_C_FLAGS=-O1 "-DADAM_TEST_LAYERS=engine;inputs;outputs;tools"
     ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 run_tests build-asan
     ;;
   fuzz)

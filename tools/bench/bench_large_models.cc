@@ -45,6 +45,7 @@
 namespace {
 
 using adam::bench::BestOf;
+using adam::bench::SplitList;
 using adam::bench::ParseSolver;
 using adam::bench::StateStore;
 using adam::bench::Timing;
@@ -67,13 +68,6 @@ struct Arguments {
   double budget_s = 120.0;
   std::vector<std::string> solvers = {"klu", "dense", "modal", "auto"};
 };
-
-std::vector<std::string> SplitList(const std::string& text) {
-  std::vector<std::string> items;
-  std::stringstream stream(text);
-  for (std::string item; std::getline(stream, item, ',');) items.push_back(item);
-  return items;
-}
 
 std::optional<Arguments> ParseArguments(int argc, char** argv) {
   Arguments args;

@@ -55,6 +55,7 @@
 namespace {
 
 using adam::bench::BestOf;
+using adam::bench::SplitList;
 using adam::bench::Timing;
 
 constexpr double kPi = 3.14159265358979323846;
@@ -74,13 +75,6 @@ struct Arguments {
   std::string directory = "/tmp";
   bool dump = false;
 };
-
-std::vector<std::string> SplitList(const std::string& text) {
-  std::vector<std::string> items;
-  std::stringstream stream(text);
-  for (std::string item; std::getline(stream, item, ',');) items.push_back(item);
-  return items;
-}
 
 std::optional<Arguments> ParseArguments(int argc, char** argv) {
   Arguments args;

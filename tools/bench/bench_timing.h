@@ -1,17 +1,27 @@
 #pragma once
 // Shared by the simulation benchmarks: a sink that stores the states as the recursion does, the
-// best-of-repetitions timer, and the solver names of their command lines.
+// best-of-repetitions timer, their command lines' comma lists and solver names.
 #include <algorithm>
 #include <chrono>
 #include <ctime>
 #include <optional>
+#include <sstream>
 #include <string>
+#include <vector>
 
 #include <Eigen/Dense>
 
 #include "engine/simulator.h"
 
 namespace adam::bench {
+
+// "102,600,2400" -> {"102", "600", "2400"}.
+inline std::vector<std::string> SplitList(const std::string& text) {
+  std::vector<std::string> items;
+  std::stringstream stream(text);
+  for (std::string item; std::getline(stream, item, ',');) items.push_back(item);
+  return items;
+}
 
 // Stores every state sample in a preallocated matrix, as the recursion does.
 struct StateStore : adam::OutputSink {
