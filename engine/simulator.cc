@@ -593,6 +593,15 @@ void ChooseLinearSolver(LinearSolverKind requested, double expected_steps, Dynam
   }
 }
 
+// An error e in modal coordinates reaches the physical state as Q e: relative to the state up to
+// cond(Q) times larger (Q's columns have unit norm, so the absolute part grows by at most
+// ||Q|| <= sqrt(n) and atol is kept). CVODE gets rtol divided by cond(Q), so that it bounds the
+// physical state's error as on the dense path (flap_3dof_fss's pilot doublet, cond 930: 1e-5 of
+// the peak at rtol 1e-8 without this). rtol stays above what double precision can deliver.
+double ModalTolerance(double rtol, double tightening) {
+  return std::max(rtol / tightening, 10.0 * std::numeric_limits<double>::epsilon());
+}
+
 // One CVODE integration: owns the SUNDIALS objects (destroyed in reverse order: CVODE memory
 // first, context last) and the state the C callbacks need.
 class Integration {
@@ -615,7 +624,9 @@ class Integration {
     void* mem = cvode_.get();
     Check(CVodeSetErrHandlerFn(mem, &Integration::HandleError, this), "CVodeSetErrHandlerFn");
     Check(CVodeInit(mem, &Integration::Rhs, t0, state_.get()), "CVodeInit");
-    Check(CVodeSStolerances(mem, options.rtol, options.atol), "CVodeSStolerances");
+    const double tightening = modal_coordinates_ ? dynamics.modal->condition : 1.0;
+    Check(CVodeSStolerances(mem, ModalTolerance(options.rtol, tightening), options.atol),
+          "CVodeSStolerances");
     Check(CVodeSetUserData(mem, this), "CVodeSetUserData");
     Check(CVodeSetMaxNumSteps(mem, options.max_steps), "CVodeSetMaxNumSteps");
     if (roots_) {

@@ -208,7 +208,7 @@ def main(h5_path, json_path):
               "state column_names")
         check(list(sim["states"].attrs["column_units"]) == ["1", "rad", "1"], "state units")
         check(sim["states"].chunks == (1024, 3), f"chunks {sim['states'].chunks}")
-        check(sim["states"].compression == "gzip", "deflate")
+        check(sim["states"].compression is None, "uncompressed by default")
         check(sim["time"].maxshape == (None,), "time is extendible")
 
         check_frequency_response(f)

@@ -19,6 +19,7 @@
 #include "inputs/input_error.h"
 #include "models/closed_loop_analysis.h"
 #include "models/flight_control_system.h"
+#include "tools/cli/console.h"
 #include "tools/cli/job_steps.h"
 #include "tools/cli/simulation_job.h"
 
@@ -173,7 +174,8 @@ class DeckSession {
     PlantClosure closure;
     if (closed_loop) closure = MakeClosure(RequireAnalogLoop("closed-loop flutter"));
     std::ostringstream notes;   // the job's notes and p-k warnings; the latter are in the result
-    run = cli::RunFlutter(deck_, fits_, closure, notes);
+    cli::Progress silent(nullptr);
+    run = cli::RunFlutter(deck_, fits_, closure, notes, silent);
     return *run;
   }
 
