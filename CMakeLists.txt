@@ -69,7 +69,8 @@ add_subdirectory(outputs)
 add_subdirectory(tools)
 # The lower layers as imported targets for the deck reader's fuzz target (tests/fuzz), which
 # compiles only inputs/ with clang and links these libraries.
-export(TARGETS adam_engine adam_models FILE ${PROJECT_BINARY_DIR}/adam_lower_layers.cmake)
+export(TARGETS adam_engine adam_models NAMESPACE adam::
+       FILE ${PROJECT_BINARY_DIR}/adam_lower_layers.cmake)
 
 # The library that programs link: headers under include/adam/, find_package(adam) and
 # adam::adam (cmake/adam_package.cmake; examples/consumer uses it).

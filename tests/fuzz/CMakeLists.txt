@@ -41,4 +41,5 @@ target_compile_options(deck_reader_fuzz PRIVATE ${fuzz_flags} -O1 -g -fno-omit-f
 target_link_options(deck_reader_fuzz PRIVATE ${fuzz_flags})
 target_compile_definitions(deck_reader_fuzz PRIVATE ADAM_SOURCE_DIR="${ADAM_SOURCE_DIR}")
 target_include_directories(deck_reader_fuzz PRIVATE ${ADAM_SOURCE_DIR})
-target_link_libraries(deck_reader_fuzz PRIVATE adam_models yaml-cpp hdf5::hdf5)
+# adam::models: the GCC build's library as its export names it (EXPORT_NAME models).
+target_link_libraries(deck_reader_fuzz PRIVATE adam::models yaml-cpp hdf5::hdf5)
