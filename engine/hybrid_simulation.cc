@@ -866,10 +866,13 @@ void CheckExosystem(const Exosystem& exosystem, int num_external) {
             "SimulateHybridExactly: exosystem reset " + ToText(r) + " at t = " +
                 ToText(reset.t_s) + " s has " + ToText(reset.state.size()) +
                 " entries, expected " + ToText(q));
-    RequireArgument(r == 0 || reset.t_s > exosystem.resets[r - 1].t_s,
-            "SimulateHybridExactly: exosystem reset times must increase; reset " + ToText(r) +
-                " at " + ToText(reset.t_s) + " s follows " +
-                ToText(exosystem.resets[r - 1].t_s) + " s");
+    // The message names the previous reset, so it is built only past the first one.
+    if (r > 0) {
+      RequireArgument(reset.t_s > exosystem.resets[r - 1].t_s,
+              "SimulateHybridExactly: exosystem reset times must increase; reset " + ToText(r) +
+                  " at " + ToText(reset.t_s) + " s follows " +
+                  ToText(exosystem.resets[r - 1].t_s) + " s");
+    }
   }
 }
 
