@@ -371,24 +371,24 @@ EnvelopeResults RunEnvelopeSweep(const EnvelopeSetup& setup, ResultFile* file,
   EnvelopeResults results;
   results.points.resize(points.size());
   std::vector<std::string> tasks;
-  std::vector<std::size_t> todo;
+  std::vector<std::size_t> uncomputed;   // the points --resume did not keep
   for (std::size_t i = 0; i < points.size(); ++i) {
     tasks.push_back(std::to_string(i));
     if (i < kept.size() && kept[i]) {
       results.points[i] = *kept[i];
       if (lead) file->WriteEnvelopePoint(static_cast<int>(i), *kept[i]);
     } else {
-      todo.push_back(i);
+      uncomputed.push_back(i);
     }
   }
   // On rank 0 only: the other ranks have no terminal of their own under mpirun.
   Progress progress(lead ? StderrTerminal() : nullptr);
   progress.Start("envelope");
-  long done = static_cast<long>(points.size() - todo.size());
+  long done = static_cast<long>(points.size() - uncomputed.size());
   const long total = static_cast<long>(points.size());
   progress.Update("points", done, total);
   RunQueue(
-      tasks, todo,
+      tasks, uncomputed,
       [&](const std::string& task) {
         return EncodePoint(EvaluateEnvelopePoint(model, options, points[std::stoul(task)]));
       },
